@@ -1,0 +1,71 @@
+//! Clocks. Every process on one machine stamps with CLOCK_MONOTONIC, or, in simulated-clock
+//! mode, follows the time stamps the bridge publishes with its state.
+
+use serde::{Deserialize, Serialize};
+
+/// Which clock the stack follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ClockMode {
+    /// The bridge publishes simulated time and advances it in lock-step with the tracker;
+    /// runs are independent of machine load (as ROS's use_sim_time).
+    #[default]
+    Sim,
+    /// Wall-clock CLOCK_MONOTONIC; the bridge steps at 1 kHz of real time.
+    Realtime,
+}
+
+impl std::str::FromStr for ClockMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "sim" => Ok(Self::Sim),
+            "realtime" => Ok(Self::Realtime),
+            other => Err(format!("clock '{other}' is not one of: sim, realtime")),
+        }
+    }
+}
+
+impl ClockMode {
+    /// Name as used in configuration and reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Sim => "sim",
+            Self::Realtime => "realtime",
+        }
+    }
+}
+
+/// CLOCK_MONOTONIC in nanoseconds.
+pub fn monotonic_ns() -> i64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes into the valid timespec we pass.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as i64 * 1_000_000_000 + ts.tv_nsec as i64
+}
+
+/// Sleeps until the absolute CLOCK_MONOTONIC time `deadline_ns` (clock_nanosleep with
+/// TIMER_ABSTIME), so that the period does not drift with the work done in each cycle.
+pub fn sleep_until_ns(deadline_ns: i64) {
+    let ts = libc::timespec {
+        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
+    };
+    loop {
+        // SAFETY: valid timespec; a null remainder is allowed with TIMER_ABSTIME.
+        let rc = unsafe {
+            libc::clock_nanosleep(
+                libc::CLOCK_MONOTONIC,
+                libc::TIMER_ABSTIME,
+                &ts,
+                std::ptr::null_mut(),
+            )
+        };
+        if rc != libc::EINTR {
+            break;
+        }
+    }
+}

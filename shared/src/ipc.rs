@@ -1,0 +1,156 @@
+//! iceoryx2 ports with the stack's newest-value semantics: history 1, subscriber buffer 1,
+//! safe overflow. A sample that arrives while an older one is unread replaces it.
+
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use std::fmt::Debug;
+
+/// The iceoryx2 service flavour used by every pathwise process (inter-process).
+pub type Ipc = ipc::Service;
+/// A publisher of `T` over [`Ipc`].
+pub type LatestPublisher<T> = Publisher<Ipc, T, ()>;
+/// A subscriber of `T` over [`Ipc`].
+pub type LatestSubscriber<T> = Subscriber<Ipc, T, ()>;
+
+/// Failure to set up a port. Carries the service name and the underlying error text.
+#[derive(Debug, thiserror::Error)]
+pub enum IpcError {
+    /// The node could not be created.
+    #[error("cannot create iceoryx2 node '{name}': {reason}")]
+    Node {
+        /// Node name.
+        name: String,
+        /// Underlying error.
+        reason: String,
+    },
+    /// The service could not be opened or created (e.g. a payload type mismatch between
+    /// binaries of different versions).
+    #[error("cannot open service '{service}': {reason}")]
+    Service {
+        /// Service name.
+        service: String,
+        /// Underlying error.
+        reason: String,
+    },
+    /// Another process already holds the single publisher slot of this service.
+    #[error(
+        "service '{service}' already has a publisher: another process in the same role is running \
+         (use a different --prefix to run a second stack)"
+    )]
+    RoleTaken {
+        /// Service name.
+        service: String,
+    },
+    /// Any other port creation failure.
+    #[error("cannot create a port on '{service}': {reason}")]
+    Port {
+        /// Service name.
+        service: String,
+        /// Underlying error.
+        reason: String,
+    },
+}
+
+/// Subscribers a state-like service accepts (tracker, controller, launcher, recorder, tools).
+const MAX_SUBSCRIBERS: usize = 8;
+/// Nodes a service accepts.
+const MAX_NODES: usize = 16;
+
+/// A node that leaves signal handling to the process (pathwise installs its own handlers).
+pub fn node(name: &str) -> Result<Node<Ipc>, IpcError> {
+    let err = |e: &dyn Debug| IpcError::Node {
+        name: name.to_string(),
+        reason: format!("{e:?}"),
+    };
+    let node_name = NodeName::new(name).map_err(|e| err(&e))?;
+    NodeBuilder::new()
+        .name(&node_name)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Ipc>()
+        .map_err(|e| err(&e))
+}
+
+fn service<T: ZeroCopySend + Debug + Copy + 'static>(
+    node: &Node<Ipc>,
+    name: &str,
+    max_publishers: usize,
+) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, T, ()>, IpcError>
+{
+    let err = |e: &dyn Debug| IpcError::Service {
+        service: name.to_string(),
+        reason: format!("{e:?}"),
+    };
+    let service_name: ServiceName = name.try_into().map_err(|e| err(&e))?;
+    node.service_builder(&service_name)
+        .publish_subscribe::<T>()
+        .history_size(1)
+        .subscriber_max_buffer_size(1)
+        .enable_safe_overflow(true)
+        .max_publishers(max_publishers)
+        .max_subscribers(MAX_SUBSCRIBERS)
+        .max_nodes(MAX_NODES)
+        .open_or_create()
+        .map_err(|e| err(&e))
+}
+
+/// The single publisher of a service: a second process in the same role is refused with
+/// [`IpcError::RoleTaken`].
+pub fn sole_publisher<T: ZeroCopySend + Debug + Copy + 'static>(
+    node: &Node<Ipc>,
+    name: &str,
+) -> Result<LatestPublisher<T>, IpcError> {
+    let factory = service::<T>(node, name, 1)?;
+    factory.publisher_builder().create().map_err(|e| match e {
+        iceoryx2::port::publisher::PublisherCreateError::ExceedsMaxSupportedPublishers => {
+            IpcError::RoleTaken {
+                service: name.to_string(),
+            }
+        }
+        other => IpcError::Port {
+            service: name.to_string(),
+            reason: format!("{other:?}"),
+        },
+    })
+}
+
+/// A newest-value subscriber.
+pub fn latest_subscriber<T: ZeroCopySend + Debug + Copy + 'static>(
+    node: &Node<Ipc>,
+    name: &str,
+) -> Result<LatestSubscriber<T>, IpcError> {
+    let factory = service::<T>(node, name, 1)?;
+    factory
+        .subscriber_builder()
+        .create()
+        .map_err(|e| IpcError::Port {
+            service: name.to_string(),
+            reason: format!("{e:?}"),
+        })
+}
+
+/// Takes the newest sample, if any arrived since the last call (drains older ones).
+/// Never blocks, never allocates.
+pub fn take_latest<T: ZeroCopySend + Debug + Copy + 'static>(
+    sub: &LatestSubscriber<T>,
+) -> Option<T> {
+    let mut newest = None;
+    while let Ok(Some(sample)) = sub.receive() {
+        newest = Some(*sample.payload());
+    }
+    newest
+}
+
+/// A random, non-zero producer id for this process instance.
+pub fn new_producer_id() -> u64 {
+    let mut x = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos() as u64)
+        .unwrap_or(0)
+        ^ ((std::process::id() as u64) << 32);
+    // splitmix64 finaliser
+    x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    (x ^ (x >> 31)).max(1)
+}

@@ -1,0 +1,17 @@
+//! # pathwise-shared
+//!
+//! Everything the pathwise processes agree on: the zero-copy message contracts
+//! ([`messages`]), the service names ([`services`]), the robot model loaded from URDF with its
+//! kinematics ([`model`]), the TOML configuration ([`config`]), clocks ([`clock`]), lock-free
+//! histograms ([`histogram`]) and the real-time process helpers ([`rt`]).
+
+pub mod clock;
+pub mod config;
+pub mod histogram;
+pub mod ipc;
+pub mod messages;
+pub mod model;
+pub mod rt;
+pub mod services;
+
+pub use messages::{Command, Header, Plan, RobotState, TrackerStats, MAX_DOF, MAX_KNOTS};

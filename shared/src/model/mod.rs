@@ -1,0 +1,17 @@
+//! The robot model: a URDF description converted into typed joints and links, serial
+//! kinematic chains with forward kinematics and Jacobians (nalgebra, f64), and the limits that
+//! every process enforces.
+
+mod chain;
+mod description;
+mod error;
+
+pub use chain::{ChainElement, SerialChain};
+pub use description::{
+    resolve_package_uri, CollisionShape, JointKind, JointLimits, JointSpec, LinkSpec,
+    RobotDescription,
+};
+pub use error::ModelError;
+
+/// The RoyalPanda description shipped with pathwise (holonomic base, Franka Panda, hook finger).
+pub const ROYAL_PANDA_URDF: &str = include_str!("../../robots/royal_panda.urdf");

@@ -1,0 +1,40 @@
+//! Service names. Every process derives its names from one prefix, so that stacks (and tests)
+//! with different prefixes run side by side without seeing each other.
+
+/// Default service prefix.
+pub const DEFAULT_PREFIX: &str = "pathwise";
+
+/// The names of the services of one stack.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ServiceNames {
+    prefix: String,
+}
+
+impl ServiceNames {
+    /// Names under `prefix` (e.g. `pathwise` or a unique test prefix).
+    pub fn new(prefix: &str) -> Self {
+        Self {
+            prefix: prefix.trim_end_matches('/').to_string(),
+        }
+    }
+    /// The prefix.
+    pub fn prefix(&self) -> &str {
+        &self.prefix
+    }
+    /// Robot and world state, published by the bridge at 1 kHz; also the simulated clock.
+    pub fn state(&self) -> String {
+        format!("{}/state", self.prefix)
+    }
+    /// Tracker commands to the bridge.
+    pub fn command(&self) -> String {
+        format!("{}/command", self.prefix)
+    }
+    /// Optimal input sequences, from the controller or the plan tool.
+    pub fn plan(&self) -> String {
+        format!("{}/plan", self.prefix)
+    }
+    /// Tracker statistics.
+    pub fn tracker_stats(&self) -> String {
+        format!("{}/tracker_stats", self.prefix)
+    }
+}
