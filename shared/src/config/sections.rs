@@ -18,7 +18,7 @@ pub struct RobotConfig {
     /// actuated joints are commanded by torque. Default `["base_x", "base_y", "base_yaw"]`.
     pub velocity_joints: Vec<String>,
     /// Acceleration limit per actuated joint (rad/s^2 or m/s^2), used for ramps and for
-    /// slowing down before position limits. Default: base 1.0, 1.0, 1.5; Panda 15, 7.5, 10,
+    /// slowing down before position limits. Default: base 2.0, 2.0, 3.0; Panda 15, 7.5, 10,
     /// 12.5, 15, 20, 20 (Franka's published limits).
     pub acceleration_limits: Vec<f64>,
     /// Start configuration of the simulated robot. Default: base at the origin, the Panda in
@@ -33,7 +33,7 @@ impl Default for RobotConfig {
             root_link: "world".into(),
             tip_link: "hand_tip".into(),
             velocity_joints: vec!["base_x".into(), "base_y".into(), "base_yaw".into()],
-            acceleration_limits: vec![1.0, 1.0, 1.5, 15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0],
+            acceleration_limits: vec![2.0, 2.0, 3.0, 15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0],
             start_q: vec![0.0, 0.0, 0.0, 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785],
         }
     }

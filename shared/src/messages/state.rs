@@ -13,6 +13,8 @@ pub const MAX_OBJECT_DOF: usize = 2;
 pub struct RobotState {
     /// Producer, sequence number, and the time the state was measured.
     pub header: Header,
+    /// CLOCK_MONOTONIC time of publication (ns), for latency measurement in either clock mode.
+    pub wall_ns: i64,
     /// Number of valid entries in `q` and `qdot`.
     pub n_dof: u32,
     /// Number of valid entries in `object_q` and `object_qdot`.
@@ -37,6 +39,7 @@ impl Default for RobotState {
     fn default() -> Self {
         Self {
             header: Header::default(),
+            wall_ns: 0,
             n_dof: 0,
             n_object: 0,
             q: [0.0; MAX_DOF],

@@ -1,0 +1,26 @@
+//! `lowlevel`: the 1 kHz tracker as a standalone process (for systemd; the launcher runs the
+//! same code as `pathwise lowlevel`).
+
+use clap::Parser;
+
+#[derive(Parser)]
+#[command(name = "lowlevel", about = "pathwise 1 kHz interpolating PI velocity tracker")]
+struct Cli {
+    #[command(flatten)]
+    args: pathwise_lowlevel::runner::LowlevelArgs,
+}
+
+fn main() {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| "info".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    if let Err(e) = pathwise_lowlevel::runner::run(&cli.args) {
+        eprintln!("lowlevel: error: {e}");
+        std::process::exit(e.exit_code());
+    }
+}

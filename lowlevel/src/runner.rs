@@ -1,0 +1,7 @@
+//! The tracker process: iceoryx2 ports, the clock, the real-time loop and its reporter thread.
+
+mod counters;
+mod process;
+
+pub use counters::{LoopCounters, TrackerSummary};
+pub use process::{run, LowlevelArgs, LowlevelError};

@@ -1,0 +1,175 @@
+use pathwise_shared::histogram::AtomicHistogram;
+use serde::Serialize;
+use std::sync::atomic::{AtomicBool, AtomicI64, AtomicU32, AtomicU64, Ordering};
+
+/// Statistics the real-time loop writes (relaxed atomics, preallocated histograms) and the
+/// reporter thread reads. Owned by the caller of the loop, as rapier's `Counters`.
+pub struct LoopCounters {
+    /// Wake-up lateness (realtime clock) or state-to-command latency (simulated clock), us.
+    pub lateness_us: AtomicHistogram,
+    /// Work per tick, us.
+    pub compute_us: AtomicHistogram,
+    /// Age of the plan in use, ms.
+    pub plan_age_ms: AtomicHistogram,
+    /// State one-way IPC latency (publication to reception), us.
+    pub state_ipc_us: AtomicHistogram,
+    /// Ticks executed.
+    pub ticks: AtomicU64,
+    /// Ticks started more than one period late (realtime clock).
+    pub overruns: AtomicU64,
+    /// Plans rejected by the gate.
+    pub rejected_plans: AtomicU64,
+    /// Discriminant of the latest rejection (see [`rejection_name`]).
+    pub last_rejection: AtomicU32,
+    /// Entries into safe stop.
+    pub safe_stops: AtomicU64,
+    /// Latest clock time (ns).
+    pub clock_ns: AtomicI64,
+    /// Largest velocity ratio, as f64 bits.
+    pub max_velocity_ratio_bits: AtomicU64,
+    /// Currently in safe stop.
+    pub in_safe_stop: AtomicBool,
+    /// Running under SCHED_FIFO.
+    pub sched_fifo: AtomicBool,
+}
+
+impl Default for LoopCounters {
+    fn default() -> Self {
+        Self {
+            lateness_us: AtomicHistogram::new(1.0, 20_000),
+            compute_us: AtomicHistogram::new(0.25, 8_000),
+            plan_age_ms: AtomicHistogram::new(0.5, 10_000),
+            state_ipc_us: AtomicHistogram::new(0.5, 20_000),
+            ticks: AtomicU64::new(0),
+            overruns: AtomicU64::new(0),
+            rejected_plans: AtomicU64::new(0),
+            last_rejection: AtomicU32::new(0),
+            safe_stops: AtomicU64::new(0),
+            clock_ns: AtomicI64::new(0),
+            max_velocity_ratio_bits: AtomicU64::new(0f64.to_bits()),
+            in_safe_stop: AtomicBool::new(true),
+            sched_fifo: AtomicBool::new(false),
+        }
+    }
+}
+
+/// Percentiles as written to reports.
+#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq, Default)]
+pub struct Percentiles {
+    /// Median.
+    pub p50: f64,
+    /// 99th percentile.
+    pub p99: f64,
+    /// 99.9th percentile.
+    pub p999: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+impl From<[f64; 4]> for Percentiles {
+    fn from(s: [f64; 4]) -> Self {
+        Self {
+            p50: s[0],
+            p99: s[1],
+            p999: s[2],
+            max: s[3],
+        }
+    }
+}
+
+/// The tracker's final statistics, written as JSON at exit (`--stats PATH`).
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq, Default)]
+pub struct TrackerSummary {
+    /// Ticks executed.
+    pub ticks: u64,
+    /// `"fifo"` or `"other"`.
+    pub sched: String,
+    /// Clock mode.
+    pub clock: String,
+    /// Lateness (us): wake-up lateness on the realtime clock, state-to-command latency on the
+    /// simulated clock.
+    pub lateness_us: Percentiles,
+    /// Compute time per tick (us).
+    pub compute_us: Percentiles,
+    /// Ticks started more than one period late.
+    pub overruns: u64,
+    /// Plan age at use (ms).
+    pub plan_age_ms: Percentiles,
+    /// Plans rejected.
+    pub rejected_plans: u64,
+    /// Entries into safe stop.
+    pub safe_stops: u64,
+    /// Largest |command| / limit.
+    pub max_velocity_ratio: f64,
+    /// State IPC latency (us).
+    pub state_to_lowlevel_us: Percentiles,
+}
+
+impl LoopCounters {
+    /// Raises the recorded maximum velocity ratio.
+    pub fn record_velocity_ratio(&self, r: f64) {
+        let mut cur = self.max_velocity_ratio_bits.load(Ordering::Relaxed);
+        while r > f64::from_bits(cur) {
+            match self.max_velocity_ratio_bits.compare_exchange_weak(
+                cur,
+                r.to_bits(),
+                Ordering::Relaxed,
+                Ordering::Relaxed,
+            ) {
+                Ok(_) => break,
+                Err(c) => cur = c,
+            }
+        }
+    }
+
+    /// A snapshot for reports.
+    pub fn summary(&self, clock: &str) -> TrackerSummary {
+        TrackerSummary {
+            ticks: self.ticks.load(Ordering::Relaxed),
+            sched: if self.sched_fifo.load(Ordering::Relaxed) {
+                "fifo".into()
+            } else {
+                "other".into()
+            },
+            clock: clock.into(),
+            lateness_us: self.lateness_us.summary().into(),
+            compute_us: self.compute_us.summary().into(),
+            overruns: self.overruns.load(Ordering::Relaxed),
+            plan_age_ms: self.plan_age_ms.summary().into(),
+            rejected_plans: self.rejected_plans.load(Ordering::Relaxed),
+            safe_stops: self.safe_stops.load(Ordering::Relaxed),
+            max_velocity_ratio: f64::from_bits(self.max_velocity_ratio_bits.load(Ordering::Relaxed)),
+            state_to_lowlevel_us: self.state_ipc_us.summary().into(),
+        }
+    }
+}
+
+/// Human name of a rejection discriminant stored in [`LoopCounters::last_rejection`].
+pub fn rejection_name(code: u32) -> &'static str {
+    match code {
+        1 => "wrong dimension",
+        2 => "bad knot count",
+        3 => "bad time step",
+        4 => "NaN or Inf",
+        5 => "absurd value",
+        6 => "time base out of tolerance",
+        7 => "duplicate or out-of-order sequence",
+        8 => "from a retired planner instance",
+        _ => "none",
+    }
+}
+
+/// Discriminant of a rejection for [`LoopCounters::last_rejection`].
+pub fn rejection_code(r: &pathwise_shared::messages::PlanRejection) -> u32 {
+    use pathwise_shared::messages::PlanRejection::*;
+    match r {
+        WrongDimension { .. } => 1,
+        BadKnotCount(_) => 2,
+        BadTimeStep(_) => 3,
+        NonFinite { .. } => 4,
+        Absurd { .. } => 5,
+        TimeBase { .. } => 6,
+        OutOfOrder { .. } => 7,
+        RetiredProducer => 8,
+    }
+}

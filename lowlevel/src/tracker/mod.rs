@@ -1,0 +1,14 @@
+//! The tracker's allocation-free logic: interpolation, plan gate, safety ramp, PI and clamps.
+
+mod clamp;
+mod interpolation;
+mod plan_gate;
+mod tracker;
+
+pub use clamp::{clamp_velocity_to_position_limits, slew};
+pub use interpolation::{interpolate, Interpolated};
+pub use plan_gate::PlanGate;
+pub use tracker::{TickInput, TickOutcome, Tracker, TrackerParams};
+
+#[cfg(test)]
+mod tests;

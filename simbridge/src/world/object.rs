@@ -1,0 +1,112 @@
+use super::convert::{vector, x_to};
+use super::robot::{OBJECT_GROUP, ROBOT_GROUP};
+use pathwise_shared::config::{ObjectConfig, ObjectKind};
+use rapier3d::prelude::*;
+
+/// An articulated object: a fixed frame and a moving panel (with its handle) on a one-DOF
+/// multibody joint with viscous damping and limits.
+pub struct ObjectSim {
+    /// The configuration it was built from.
+    pub config: ObjectConfig,
+    /// The panel body.
+    pub panel: RigidBodyHandle,
+    /// The joint.
+    pub joint: MultibodyJointHandle,
+    /// Panel and handle colliders.
+    pub colliders: Vec<ColliderHandle>,
+    /// The handle's collider.
+    pub handle: ColliderHandle,
+}
+
+impl ObjectSim {
+    /// Builds the object into `world`.
+    pub fn build(world: &mut PhysicsWorld, cfg: &ObjectConfig) -> Self {
+        let origin = Vector::new(
+            cfg.joint_position[0] as f32,
+            cfg.joint_position[1] as f32,
+            cfg.joint_position[2] as f32,
+        );
+        let frame = world.insert_body(RigidBodyBuilder::fixed().translation(origin));
+        // The panel body's frame sits on the joint origin; its shapes are offset from it.
+        let panel = world.insert_body(
+            RigidBodyBuilder::dynamic()
+                .translation(origin)
+                .can_sleep(false),
+        );
+        let groups = InteractionGroups::new(OBJECT_GROUP, ROBOT_GROUP, InteractionTestMode::And);
+        let half = |s: [f64; 3]| Vector::new(s[0] as f32 / 2.0, s[1] as f32 / 2.0, s[2] as f32 / 2.0);
+        let at = |o: [f64; 3]| Vector::new(o[0] as f32, o[1] as f32, o[2] as f32);
+        let volume: f64 = cfg.panel_size.iter().product();
+        let panel_collider = world.insert_collider(
+            ColliderBuilder::cuboid(half(cfg.panel_size).x, half(cfg.panel_size).y, half(cfg.panel_size).z)
+                .translation(at(cfg.panel_offset))
+                .density((cfg.panel_mass / volume) as f32)
+                .collision_groups(groups),
+            Some(panel),
+        );
+        // The handle: a bar standing off the panel's face, held by a standoff at each end.
+        let h = half(cfg.handle_size);
+        let handle = world.insert_collider(
+            ColliderBuilder::cuboid(h.x, h.y, h.z)
+                .translation(at(cfg.handle_offset))
+                .density(0.0)
+                .collision_groups(groups),
+            Some(panel),
+        );
+        let mut colliders = vec![panel_collider, handle];
+        let face_x = cfg.panel_offset[0] - cfg.panel_size[0] / 2.0 * (cfg.handle_offset[0] - cfg.panel_offset[0]).signum();
+        let gap = (cfg.handle_offset[0] - face_x).abs() as f32;
+        if gap > h.x * 2.0 {
+            for end in [-1.0f32, 1.0] {
+                let mut c = at(cfg.handle_offset);
+                c.x = ((cfg.handle_offset[0] + face_x) / 2.0) as f32;
+                c.z += end * (h.z - 0.01).max(0.0);
+                colliders.push(world.insert_collider(
+                    ColliderBuilder::cuboid(gap / 2.0, h.y, 0.01)
+                        .translation(c)
+                        .density(0.0)
+                        .collision_groups(groups),
+                    Some(panel),
+                ));
+            }
+        }
+        let axis = nalgebra::Vector3::from(cfg.joint_axis);
+        let align = Pose::from_rotation(x_to(&axis));
+        let (mask, ax) = match cfg.kind {
+            ObjectKind::Revolute => (JointAxesMask::LOCKED_REVOLUTE_AXES, JointAxis::AngX),
+            ObjectKind::Prismatic => (JointAxesMask::LOCKED_PRISMATIC_AXES, JointAxis::LinX),
+        };
+        let joint = GenericJointBuilder::new(mask)
+            .local_frame1(align)
+            .local_frame2(align)
+            .limits(ax, [cfg.limits[0] as f32, cfg.limits[1] as f32])
+            .build();
+        let jh = world
+            .insert_multibody_joint(frame, panel, joint)
+            .expect("object joint");
+        let (mb, _) = world.multibody_joints.get_mut(jh).unwrap();
+        for d in mb.damping_mut().iter_mut() {
+            *d = cfg.damping as f32;
+        }
+        let _ = vector; // (conversion helper shared with the robot)
+        Self {
+            config: cfg.clone(),
+            panel,
+            joint: jh,
+            colliders,
+            handle,
+        }
+    }
+
+    /// Object configuration and velocity.
+    pub fn read(&self, world: &PhysicsWorld) -> (f64, f64) {
+        let (mb, link_id) = world.multibody_joints.get(self.joint).expect("object multibody");
+        let link = mb.link(link_id).expect("object link");
+        let c = link.joint().coords();
+        let q = match self.config.kind {
+            ObjectKind::Revolute => c[3],
+            ObjectKind::Prismatic => c[0],
+        };
+        (q as f64, mb.joint_velocity(link)[0] as f64)
+    }
+}

@@ -1,0 +1,117 @@
+use super::{ObjectSim, RobotSim};
+use pathwise_shared::config::PathwiseConfig;
+use pathwise_shared::model::{ModelError, RobotDescription, SerialChain};
+use pathwise_shared::{RobotState, MAX_DOF};
+use rapier3d::prelude::*;
+
+/// Why the world could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum WorldError {
+    /// The robot description or chain is unusable.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The configuration does not fit the robot.
+    #[error("{0}")]
+    Mismatch(String),
+}
+
+/// The simulated world: robot, object, and the physics that couples them.
+pub struct SimWorld {
+    /// The rapier world.
+    pub physics: PhysicsWorld,
+    /// The robot.
+    pub robot: RobotSim,
+    /// The articulated object.
+    pub object: ObjectSim,
+    /// Controlled chain (for kinematic queries).
+    pub chain: SerialChain,
+    dof: usize,
+    effort: [f64; MAX_DOF],
+}
+
+impl SimWorld {
+    /// Builds the world described by `cfg`.
+    pub fn new(cfg: &PathwiseConfig) -> Result<Self, WorldError> {
+        let desc: RobotDescription = cfg.robot_description()?;
+        let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)?;
+        if chain.dof() > MAX_DOF {
+            return Err(WorldError::Mismatch(format!(
+                "the chain has {} joints, at most {MAX_DOF} are supported",
+                chain.dof()
+            )));
+        }
+        if cfg.robot.start_q.len() != chain.dof() {
+            return Err(WorldError::Mismatch(format!(
+                "robot.start_q has {} entries, the chain {} joints",
+                cfg.robot.start_q.len(),
+                chain.dof()
+            )));
+        }
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::new(0.0, 0.0, -9.81);
+        physics.integration_parameters.dt = cfg.sim.dt as f32;
+        // the hand is everything from the tip's parent link on (finger and hook)
+        let hand_link = chain
+            .elements
+            .iter()
+            .rev()
+            .find(|e| desc.link(&e.child).is_some_and(|l| !l.collisions.is_empty()))
+            .map(|e| e.child.clone())
+            .unwrap_or_else(|| chain.tip.clone());
+        let robot = RobotSim::build(
+            &mut physics,
+            &desc,
+            &chain,
+            &cfg.robot.velocity_joints,
+            &hand_link,
+            cfg.sim.hand_friction as f32,
+            &cfg.robot.start_q,
+        );
+        let object = ObjectSim::build(&mut physics, &cfg.sim.object);
+        Ok(Self {
+            dof: chain.dof(),
+            physics,
+            robot,
+            object,
+            chain,
+            effort: [0.0; MAX_DOF],
+        })
+    }
+
+    /// Number of robot joints.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// One physics step with the given per-joint velocity and effort commands.
+    pub fn step(&mut self, velocity: &[f64], effort: &[f64]) {
+        self.robot.apply(&mut self.physics, velocity, effort);
+        for (e, (j, f)) in self.effort.iter_mut().zip(self.robot.joints.iter().zip(effort)) {
+            *e = if j.velocity_commanded { 0.0 } else { j.limits.clamp_effort(*f) };
+        }
+        self.physics.step();
+    }
+
+    /// True when any hand collider touches any object collider.
+    pub fn hand_in_contact(&self) -> bool {
+        self.robot.hand_colliders.iter().any(|h| {
+            self.object.colliders.iter().any(|o| {
+                self.physics
+                    .contact_pair(*h, *o)
+                    .is_some_and(|p| p.has_any_active_contact())
+            })
+        })
+    }
+
+    /// Writes the measured state (everything but the header and wall time) into `s`.
+    pub fn read_state(&self, s: &mut RobotState) {
+        s.n_dof = self.dof as u32;
+        self.robot.read(&self.physics, &mut s.q, &mut s.qdot);
+        s.effort = self.effort;
+        let (oq, oqd) = self.object.read(&self.physics);
+        s.n_object = 1;
+        s.object_q[0] = oq;
+        s.object_qdot[0] = oqd;
+        s.contact = u32::from(self.hand_in_contact());
+    }
+}
