@@ -64,6 +64,8 @@ pub fn node(name: &str) -> Result<Node<Ipc>, IpcError> {
         reason: format!("{e:?}"),
     };
     let node_name = NodeName::new(name).map_err(|e| err(&e))?;
+    // iceoryx2 warns about its (absent) global config file on every start; keep errors only
+    iceoryx2::prelude::set_log_level(LogLevel::Error);
     NodeBuilder::new()
         .name(&node_name)
         .signal_handling_mode(SignalHandlingMode::Disabled)

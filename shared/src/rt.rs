@@ -83,3 +83,8 @@ pub fn termination_flag() -> Arc<AtomicBool> {
     }
     flag
 }
+
+/// Sets `flag` when signal `sig` arrives.
+pub fn register_flag(sig: i32, flag: Arc<AtomicBool>) -> std::io::Result<()> {
+    signal_hook::flag::register(sig, flag).map(|_| ())
+}

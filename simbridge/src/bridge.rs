@@ -1,1 +1,265 @@
-//! placeholder
+//! The simbridge process: steps the world at 1 kHz, applies the tracker's commands the way the
+//! robot takes them, publishes state (and so, in simulated-clock mode, the clock).
+//!
+//! Simulated clock: lock-step. The bridge publishes the state of step k and waits (up to
+//! `sim.lockstep_wait_s` of wall time) for the tracker's command answering it, then steps.
+//! Simulated time therefore advances only as fast as the stack keeps up, which makes a run
+//! independent of machine load. Before the first command the clock does not advance at all;
+//! once the tracker misses a deadline it is considered absent and the clock runs free (the
+//! watchdog holds the robot) until it answers again.
+//!
+//! Watchdog: a command older than `sim.command_timeout_s` of the clock is not applied; the
+//! base gets zero velocity and the arm is damped to rest (as the Panda's reflex would stop it).
+
+use crate::world::{SimWorld, WorldError};
+use pathwise_shared::clock::{monotonic_ns, sleep_until_ns, ClockMode};
+use pathwise_shared::config::{config_path, ConfigError, PathwiseConfig};
+use iceoryx2::port::update_connections::UpdateConnections;
+use pathwise_shared::ipc::{self, IpcError};
+use pathwise_shared::services::{ServiceNames, DEFAULT_PREFIX};
+use pathwise_shared::{Command, Header, RobotState, MAX_DOF};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+use std::time::Duration;
+
+/// Wall time an absent tracker is given per step to answer and rejoin lock-step.
+const ABSENT_WAIT_NS: i64 = 2_000_000;
+
+/// Command-line arguments of the bridge process.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SimbridgeArgs {
+    /// Service prefix (isolates stacks from each other).
+    #[arg(long, default_value = DEFAULT_PREFIX, env = "PATHWISE_PREFIX")]
+    pub prefix: String,
+    /// Configuration file (TOML).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Clock: sim (lock-step simulated time) or realtime.
+    #[arg(long)]
+    pub clock: Option<ClockMode>,
+    /// Stop after this many seconds of simulated time.
+    #[arg(long)]
+    pub seconds: Option<f64>,
+    /// Write the final statistics as JSON to this file at exit.
+    #[arg(long)]
+    pub stats: Option<PathBuf>,
+}
+
+/// Why the bridge could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum SimbridgeError {
+    /// Bad configuration (exit code 2).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// Bad robot model or a configuration that does not fit it (exit code 2).
+    #[error(transparent)]
+    World(#[from] WorldError),
+    /// Shared memory, or another bridge runs.
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    /// Writing the statistics failed.
+    #[error("cannot write {0}: {1}")]
+    Stats(PathBuf, String),
+}
+
+impl SimbridgeError {
+    /// Process exit code: 2 for bad input, 1 otherwise.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Self::Config(_) | Self::World(_) => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// What the bridge measured, written at exit.
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
+pub struct BridgeSummary {
+    /// Physics steps taken.
+    pub steps: u64,
+    /// Simulated seconds.
+    pub sim_seconds: f64,
+    /// Steps taken without a fresh command (watchdog hold).
+    pub watchdog_steps: u64,
+    /// Times the watchdog engaged.
+    pub watchdog_stops: u64,
+    /// Largest |measured joint velocity| / limit over the run.
+    pub max_measured_velocity_ratio: f64,
+    /// Largest distance beyond a position limit over the run (rad or m; 0 when never).
+    pub max_position_limit_violation: f64,
+    /// Final object configuration.
+    pub object_final: f64,
+    /// Median physics step time (us).
+    pub step_us_p50: f64,
+}
+
+/// Runs the bridge until SIGINT/SIGTERM or `--seconds` of simulated time.
+pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
+    let path = config_path(args.config.clone());
+    let cfg = PathwiseConfig::load(path.as_deref())?;
+    let clock = args.clock.unwrap_or(cfg.sim.clock);
+    let mut world = SimWorld::new(&cfg)?;
+    let names = ServiceNames::new(&args.prefix);
+    let node = ipc::node("simbridge")?;
+    let state_pub = ipc::sole_publisher::<RobotState>(&node, &names.state())?;
+    let cmd_sub = ipc::latest_subscriber::<Command>(&node, &names.command())?;
+    let stop = pathwise_shared::rt::termination_flag();
+    let producer = ipc::new_producer_id();
+    let dt_ns = (cfg.sim.dt * 1e9).round() as i64;
+    let timeout_ns = (cfg.sim.command_timeout_s * 1e9) as i64;
+    let wait_ns = (cfg.sim.lockstep_wait_s * 1e9) as i64;
+    let limit_ns = args.seconds.map(|s| (s * 1e9) as i64);
+    let n = world.dof();
+    tracing::info!(
+        "simbridge: {} joints, object '{}', dt {} s, {} clock (prefix '{}')",
+        n,
+        cfg.sim.object.name,
+        cfg.sim.dt,
+        clock.as_str(),
+        args.prefix
+    );
+    let mut state = RobotState::default();
+    let mut cmd = Command::default();
+    let mut have_cmd = false;
+    let mut cmd_producer = 0u64;
+    let mut summary = BridgeSummary::default();
+    let mut step_us = Vec::with_capacity(1 << 16);
+    let mut tracker_present = false;
+    let mut in_watchdog = false;
+    let t_start = monotonic_ns();
+    let mut t_ns: i64 = if clock == ClockMode::Sim { 0 } else { t_start };
+    let mut seq = 0u64;
+    let mut next_wall = t_start + dt_ns;
+    let (mut velocity, mut effort) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+    while !stop.load(Ordering::Relaxed) {
+        // publish the state of this step
+        seq += 1;
+        world.read_state(&mut state);
+        state.header = Header::new(seq, producer, t_ns);
+        state.watchdog_stop = u32::from(in_watchdog);
+        state.wall_ns = monotonic_ns();
+        let _ = state_pub.send_copy(state);
+        track_safety(&world, &state, &mut summary);
+        if limit_ns.is_some_and(|l| t_ns - if clock == ClockMode::Sim { 0 } else { t_start } >= l) {
+            break;
+        }
+        // get the command for it
+        match clock {
+            ClockMode::Sim => {
+                // present: wait up to lockstep_wait; absent (it missed a deadline): give it a
+                // short chance each step to rejoin; never started: wait for it
+                let patience = if tracker_present { wait_ns } else { ABSENT_WAIT_NS };
+                let deadline = monotonic_ns() + patience;
+                let mut polls = 0u32;
+                loop {
+                    polls += 1;
+                    if polls % 64 == 0 {
+                        // deliver the history (this state) to subscribers that joined late
+                        let _ = state_pub.update_connections();
+                    }
+                    if let Some(c) = ipc::take_latest(&cmd_sub) {
+                        cmd = c;
+                        have_cmd = true;
+                    }
+                    if have_cmd && cmd.state_seq == seq {
+                        if !tracker_present {
+                            tracing::info!("simbridge: tracker in lock-step");
+                        }
+                        tracker_present = true;
+                        break;
+                    }
+                    if stop.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    if have_cmd && monotonic_ns() > deadline {
+                        if tracker_present {
+                            tracing::warn!(
+                                "simbridge: tracker missed its deadline; clock runs on without it"
+                            );
+                        }
+                        tracker_present = false;
+                        break;
+                    }
+                    std::thread::sleep(Duration::from_micros(10));
+                }
+            }
+            ClockMode::Realtime => {
+                if let Some(c) = ipc::take_latest(&cmd_sub) {
+                    cmd = c;
+                    have_cmd = true;
+                }
+            }
+        }
+        if have_cmd && cmd.header.producer_id != cmd_producer {
+            if cmd_producer != 0 {
+                tracing::info!("simbridge: a new tracker instance is commanding");
+            }
+            cmd_producer = cmd.header.producer_id;
+        }
+        // watchdog: never act on an old (or absent) command
+        let fresh = have_cmd && t_ns - cmd.header.stamp_ns <= timeout_ns && cmd.n_dof as usize == n;
+        if fresh {
+            velocity[..n].copy_from_slice(&cmd.velocity[..n]);
+            effort[..n].copy_from_slice(&cmd.effort[..n]);
+            if in_watchdog {
+                tracing::info!("simbridge: commands fresh again; watchdog released");
+            }
+            in_watchdog = false;
+        } else {
+            if !in_watchdog && have_cmd {
+                tracing::warn!("simbridge: command stale; watchdog stops the robot");
+                summary.watchdog_stops += 1;
+            }
+            in_watchdog = have_cmd || in_watchdog;
+            summary.watchdog_steps += 1;
+            for j in 0..n {
+                velocity[j] = 0.0;
+                effort[j] = -cfg.sim.hold_damping * state.qdot[j];
+            }
+        }
+        let t0 = monotonic_ns();
+        world.step(&velocity[..n], &effort[..n]);
+        if step_us.len() < step_us.capacity() {
+            step_us.push((monotonic_ns() - t0) as f64 * 1e-3);
+        }
+        summary.steps += 1;
+        match clock {
+            ClockMode::Sim => t_ns += dt_ns,
+            ClockMode::Realtime => {
+                sleep_until_ns(next_wall);
+                t_ns = monotonic_ns();
+                next_wall += dt_ns;
+                if t_ns > next_wall {
+                    next_wall = t_ns + dt_ns;
+                }
+            }
+        }
+    }
+    summary.sim_seconds = summary.steps as f64 * cfg.sim.dt;
+    summary.object_final = state.object_q[0];
+    step_us.sort_by(f64::total_cmp);
+    summary.step_us_p50 = step_us.get(step_us.len() / 2).copied().unwrap_or(0.0);
+    if let Some(p) = &args.stats {
+        std::fs::write(p, serde_json::to_string_pretty(&summary).expect("serialises"))
+            .map_err(|e| SimbridgeError::Stats(p.clone(), e.to_string()))?;
+    }
+    tracing::info!(
+        "simbridge: {:.2} s simulated in {} steps (p50 {:.0} us/step); object at {:.3}",
+        summary.sim_seconds,
+        summary.steps,
+        summary.step_us_p50,
+        summary.object_final
+    );
+    Ok(summary)
+}
+
+fn track_safety(world: &SimWorld, s: &RobotState, summary: &mut BridgeSummary) {
+    for (j, lim) in world.chain.limits.iter().enumerate() {
+        summary.max_measured_velocity_ratio = summary
+            .max_measured_velocity_ratio
+            .max(s.qdot[j].abs() / lim.velocity);
+        let beyond = (s.q[j] - lim.upper).max(lim.lower - s.q[j]).max(0.0);
+        summary.max_position_limit_violation = summary.max_position_limit_violation.max(beyond);
+    }
+}

@@ -1,0 +1,166 @@
+//! `pathwise bench ...`: benchmarks that print JSON (medians, percentiles), never asserted in
+//! tests.
+
+use crate::stack::{run_stack, Observer, StackOptions};
+use pathwise_shared::clock::{monotonic_ns, sleep_until_ns, ClockMode};
+use pathwise_shared::histogram::AtomicHistogram;
+use pathwise_shared::{Plan, RobotState};
+use serde_json::json;
+use std::process::{Command, Stdio};
+
+/// `pathwise bench ...`
+#[derive(Debug, clap::Subcommand)]
+pub enum BenchCommand {
+    /// The 1 kHz tracker under full CPU load: lateness percentiles and overruns, next to a
+    /// bare absolute-deadline loop under the same load.
+    Tracker(TrackerBenchArgs),
+    /// Burn one core (load generator for the tracker benchmark).
+    #[command(hide = true)]
+    Load {
+        /// Seconds to burn.
+        #[arg(long)]
+        seconds: f64,
+    },
+}
+
+/// Arguments of `bench tracker`.
+#[derive(Debug, clap::Args)]
+pub struct TrackerBenchArgs {
+    /// Seconds of tracker operation.
+    #[arg(long, default_value_t = 30.0)]
+    pub seconds: f64,
+    /// Seconds of the bare loop measured first, for comparison (0 to skip).
+    #[arg(long, default_value_t = 10.0)]
+    pub baseline_seconds: f64,
+    /// Load processes (default: one per core).
+    #[arg(long)]
+    pub load: Option<usize>,
+    /// SCHED_FIFO priority for both loops.
+    #[arg(long, default_value_t = 80)]
+    pub priority: i32,
+    /// Core both loops are pinned to.
+    #[arg(long, default_value_t = 1)]
+    pub core: usize,
+}
+
+struct Nothing;
+impl Observer for Nothing {
+    fn observe(&mut self, _: f64, _: &RobotState, _: Option<&Plan>) {}
+}
+
+/// Runs a bench command.
+pub fn run(cmd: &BenchCommand) -> Result<i32, String> {
+    match cmd {
+        BenchCommand::Load { seconds } => {
+            let end = monotonic_ns() + (*seconds * 1e9) as i64;
+            let mut x = 0u64;
+            while monotonic_ns() < end {
+                for i in 0..10_000u64 {
+                    x = std::hint::black_box(x.wrapping_mul(6364136223846793005).wrapping_add(i));
+                }
+            }
+            Ok(0)
+        }
+        BenchCommand::Tracker(a) => tracker(a),
+    }
+}
+
+fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let n_load = a.load.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(2)
+    });
+    let total = a.seconds + a.baseline_seconds + 10.0;
+    let mut load: Vec<_> = (0..n_load)
+        .map(|_| {
+            Command::new(&exe)
+                .args(["bench", "load", "--seconds", &total.to_string()])
+                .stdout(Stdio::null())
+                .spawn()
+                .map_err(|e| format!("cannot start load: {e}"))
+        })
+        .collect::<Result<_, _>>()?;
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    // 1. the bare loop: absolute-deadline sleeps, nothing else
+    let baseline = if a.baseline_seconds > 0.0 {
+        let h = std::thread::spawn({
+            let (prio, core, secs) = (a.priority, a.core, a.baseline_seconds);
+            move || {
+                let grant = pathwise_shared::rt::make_realtime(prio, Some(core));
+                let hist = AtomicHistogram::new(1.0, 20_000);
+                let period = 1_000_000;
+                let mut next = monotonic_ns() + period;
+                let end = next + (secs * 1e9) as i64;
+                let mut overruns = 0u64;
+                while next < end {
+                    sleep_until_ns(next);
+                    let wake = monotonic_ns();
+                    hist.record((wake - next) as f64 * 1e-3);
+                    next += period;
+                    if wake > next {
+                        overruns += 1;
+                        next = wake + period;
+                    }
+                }
+                (grant.fifo, hist.summary(), overruns, hist.count())
+            }
+        });
+        Some(h.join().map_err(|_| "baseline loop panicked")?)
+    } else {
+        None
+    };
+    // 2. the real stack on the realtime clock: simbridge, lowlevel, plan tool
+    let dir = std::env::temp_dir().join(format!("pathwise-bench-{}", std::process::id()));
+    let cfg_path = dir.join("bench.toml");
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    std::fs::write(
+        &cfg_path,
+        format!(
+            "[tracker]\nrt_priority = {}\ncore = {}\n[sim]\nclock = \"realtime\"\n",
+            a.priority, a.core
+        ),
+    )
+    .map_err(|e| e.to_string())?;
+    let mut opts = StackOptions {
+        prefix: format!("pathwise-bench-{}", std::process::id()),
+        config: Some(cfg_path),
+        clock: ClockMode::Realtime,
+        seconds: a.seconds,
+        run_dir: dir.clone(),
+        faults: Vec::new(),
+        wall_limit_s: a.seconds * 3.0 + 30.0,
+    };
+    let controller = vec!["plan".into(), "publish".into(), "--pattern".into(), "sine".into()];
+    let outcome = run_stack(&mut opts, controller, &mut Nothing);
+    for l in load.iter_mut() {
+        let _ = l.kill();
+        let _ = l.wait();
+    }
+    let outcome = outcome?;
+    let t = outcome
+        .tracker
+        .ok_or_else(|| format!("the tracker wrote no statistics; see {}", dir.display()))?;
+    let out = json!({
+        "bench": "tracker",
+        "seconds": a.seconds,
+        "load_processes": n_load,
+        "tracker": {
+            "sched": t.sched,
+            "ticks": t.ticks,
+            "lateness_us": t.lateness_us,
+            "compute_us": t.compute_us,
+            "overruns": t.overruns,
+        },
+        "baseline_loop": baseline.map(|(fifo, s, overruns, n)| json!({
+            "sched": if fifo { "fifo" } else { "other" },
+            "ticks": n,
+            "lateness_us": {"p50": s[0], "p99": s[1], "p999": s[2], "max": s[3]},
+            "overruns": overruns,
+        })),
+    });
+    println!("{}", serde_json::to_string(&out).expect("serialises"));
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(0)
+}

@@ -1,0 +1,135 @@
+//! The command line.
+
+use crate::faults::parse_faults;
+use crate::stack::StackOptions;
+use clap::{Parser, Subcommand};
+use pathwise_shared::clock::ClockMode;
+use pathwise_shared::config::PathwiseConfig;
+use std::path::PathBuf;
+
+/// pathwise: real-time sampling-based whole-body control for mobile manipulators.
+#[derive(Debug, Parser)]
+#[command(name = "pathwise", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Commands,
+}
+
+/// Top-level commands.
+#[derive(Debug, Subcommand)]
+pub enum Commands {
+    /// Run the simulated stack as separate processes and write a run report.
+    #[command(subcommand)]
+    Sim(SimCommand),
+    /// Scripted plans for bring-up without the planner.
+    #[command(subcommand)]
+    Plan(PlanCommand),
+    /// Inspect robot descriptions.
+    #[command(subcommand)]
+    Robot(RobotCommand),
+    /// Benchmarks.
+    #[command(subcommand)]
+    Bench(crate::bench::BenchCommand),
+    /// The simulated robot and world (a stack process).
+    #[command(hide = true)]
+    Simbridge(pathwise_simbridge::bridge::SimbridgeArgs),
+    /// The 1 kHz tracker (a stack process).
+    #[command(hide = true)]
+    Lowlevel(pathwise_lowlevel::runner::LowlevelArgs),
+}
+
+/// `pathwise sim ...`
+#[derive(Debug, Subcommand)]
+pub enum SimCommand {
+    /// Bridge, tracker and the plan tool: the joints follow a scripted plan.
+    Track(crate::sim_track::SimTrackArgs),
+}
+
+/// `pathwise plan ...`
+#[derive(Debug, Subcommand)]
+pub enum PlanCommand {
+    /// Publish scripted plans over the controller's plan service.
+    Publish(crate::plan_tool::PlanPublishArgs),
+}
+
+/// `pathwise robot ...`
+#[derive(Debug, Subcommand)]
+pub enum RobotCommand {
+    /// Actuated joints and the tip pose of a URDF at a configuration.
+    Inspect(crate::inspect::InspectArgs),
+}
+
+/// Flags every `sim` command takes.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SimCommon {
+    /// Run report (JSON); default runs/<stamp>/report.json.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Configuration file (TOML) for every process.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Clock: sim (lock-step simulated time, load-independent) or realtime.
+    #[arg(long, default_value = "sim")]
+    pub clock: ClockMode,
+    /// Service prefix; default unique per run.
+    #[arg(long)]
+    pub prefix: Option<String>,
+    /// Faults to inject: comma-separated EVENT@TIME in simulated seconds, e.g.
+    /// kill-controller@5s,restart@7s. Events: kill-controller, stop-controller,
+    /// cont-controller, kill-lowlevel, kill-simbridge, restart.
+    #[arg(long)]
+    pub fault: Option<String>,
+    /// Wall-clock limit of the run (s).
+    #[arg(long, default_value_t = 600.0)]
+    pub wall_limit: f64,
+}
+
+impl SimCommon {
+    /// Resolves the flags into stack options.
+    pub fn stack_options(
+        &self,
+        _cfg: &PathwiseConfig,
+        seconds: f64,
+        name: &str,
+    ) -> Result<StackOptions, String> {
+        if !(seconds > 0.0 && seconds.is_finite()) {
+            return Err(format!("--seconds = {seconds}, allowed: > 0"));
+        }
+        let faults = match &self.fault {
+            Some(f) => parse_faults(f)?,
+            None => Vec::new(),
+        };
+        let stamp = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_millis())
+            .unwrap_or(0);
+        let run_dir = match &self.report {
+            Some(r) => r
+                .parent()
+                .filter(|p| !p.as_os_str().is_empty())
+                .map(|p| p.join(format!("{name}-{}", std::process::id())))
+                .unwrap_or_else(|| PathBuf::from(format!("{name}-{}", std::process::id()))),
+            None => PathBuf::from("runs").join(format!("{stamp}-{name}")),
+        };
+        Ok(StackOptions {
+            prefix: self
+                .prefix
+                .clone()
+                .unwrap_or_else(|| format!("pathwise-{}-{}", std::process::id(), stamp % 100_000)),
+            config: self.config.clone(),
+            clock: self.clock,
+            seconds,
+            run_dir,
+            faults,
+            wall_limit_s: self.wall_limit,
+        })
+    }
+
+    /// Where the report goes.
+    pub fn report_path(&self, run_dir: &std::path::Path) -> PathBuf {
+        self.report
+            .clone()
+            .unwrap_or_else(|| run_dir.join("report.json"))
+    }
+}

@@ -1,0 +1,77 @@
+//! The run report (DESIGN.md section 7): the keys every tool and CI reads, plus whatever a
+//! command adds.
+
+use crate::stack::StackOutcome;
+use serde_json::{json, Value};
+use std::path::Path;
+
+/// The report's common part; `task` and `planner` are the command's own.
+pub fn build(
+    command: &str,
+    success: bool,
+    scenario: Value,
+    task: Value,
+    planner: Value,
+    o: &StackOutcome,
+    run_dir: &Path,
+) -> Value {
+    let t = o.tracker.clone().unwrap_or_default();
+    let b = o.bridge.clone().unwrap_or_default();
+    let logs: Vec<String> = ["simbridge.log", "lowlevel.log", "controller.log"]
+        .iter()
+        .map(|f| run_dir.join(f).display().to_string())
+        .collect();
+    json!({
+        "command": command,
+        "success": success,
+        "sim_seconds": o.sim_seconds,
+        "wall_seconds": o.wall_seconds,
+        "scenario": scenario,
+        "task": task,
+        "planner": planner,
+        "lowlevel": {
+            "ticks": t.ticks,
+            "sched": t.sched,
+            "clock": t.clock,
+            "lateness_us": t.lateness_us,
+            "compute_us": t.compute_us,
+            "overruns": t.overruns,
+            "plan_age_ms": t.plan_age_ms,
+            "rejected_plans": t.rejected_plans,
+            "safe_stops": t.safe_stops,
+            "max_velocity_ratio": t.max_velocity_ratio,
+            "stats_available": o.tracker.is_some(),
+        },
+        "simbridge": {
+            "steps": b.steps,
+            "step_us_p50": b.step_us_p50,
+            "watchdog_stops": b.watchdog_stops,
+            "watchdog_steps": b.watchdog_steps,
+            "max_measured_velocity_ratio": b.max_measured_velocity_ratio,
+            "max_position_limit_violation": b.max_position_limit_violation,
+            "stats_available": o.bridge.is_some(),
+        },
+        "ipc": {
+            "state_to_lowlevel_us": {"p50": t.state_to_lowlevel_us.p50, "p99": t.state_to_lowlevel_us.p99},
+        },
+        "processes": o.roles.iter().map(|(name, pid, code, restarts, killed)| json!({
+            "name": name, "pid": pid, "exit_code": code, "restarts": restarts,
+            "killed_by_fault": killed,
+        })).collect::<Vec<_>>(),
+        "faults": o.faults,
+        "interrupted": o.interrupted,
+        "timed_out": o.timed_out,
+        "artifacts": {
+            "logs": logs,
+        },
+    })
+}
+
+/// Writes `report` to `path` (creating folders).
+pub fn write(path: &Path, report: &Value) -> Result<(), String> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    }
+    std::fs::write(path, serde_json::to_string_pretty(report).expect("serialises"))
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}

@@ -1,0 +1,221 @@
+//! `pathwise sim track`: bridge, tracker and the plan tool as separate processes; checks that
+//! the simulated joints follow a scripted velocity plan, and that they come to rest when the
+//! plan stops.
+
+use crate::faults::FaultKind;
+use crate::plan_tool::{pattern_value, Pattern};
+use crate::stack::{run_stack, Observer};
+use pathwise_lowlevel::tracker::{interpolate, Interpolated};
+use pathwise_shared::config::{config_path, PathwiseConfig};
+use pathwise_shared::model::SerialChain;
+use pathwise_shared::{Command, Plan, RobotState, MAX_DOF};
+use serde_json::json;
+
+/// Velocity counted as "at rest" (rad/s or m/s).
+pub const REST_VELOCITY: f64 = 0.01;
+/// Settling time after the plan starts (s) before tracking errors count.
+const SETTLE_S: f64 = 0.5;
+/// Stated tracking tolerance: RMS velocity error over each joint, as a fraction of the
+/// scripted amplitude.
+pub const RMS_TOLERANCE_FRACTION: f64 = 0.2;
+
+/// Tracking statistics gathered from the launcher's state samples.
+struct TrackObserver {
+    n: usize,
+    first_plan_s: Option<f64>,
+    sum_sq: [f64; MAX_DOF],
+    max_abs: [f64; MAX_DOF],
+    samples: u64,
+    moving_after: Option<f64>,
+    last_moving_s: f64,
+    scratch: [f64; MAX_DOF],
+    stop_window: Option<(f64, f64)>,
+    /// First safe-stop command after the plan stopped, and the first all-zero command.
+    safe_stop_at: Option<f64>,
+    zero_command_at: Option<f64>,
+    max_position_violation: f64,
+    limits: Vec<pathwise_shared::model::JointLimits>,
+}
+
+impl Observer for TrackObserver {
+    fn observe_command(&mut self, t: f64, c: &Command) {
+        let Some((from, to)) = self.stop_window else { return };
+        if t < from || t > to {
+            return;
+        }
+        if c.safe_stop != 0 && self.safe_stop_at.is_none() {
+            self.safe_stop_at = Some(t);
+        }
+        if self.safe_stop_at.is_some()
+            && self.zero_command_at.is_none()
+            && c.velocity[..self.n].iter().all(|v| *v == 0.0)
+        {
+            self.zero_command_at = Some(t);
+        }
+    }
+
+    fn observe(&mut self, t: f64, s: &RobotState, plan: Option<&Plan>) {
+        let moving = s.qdot[..self.n].iter().any(|v| v.abs() > REST_VELOCITY);
+        if moving {
+            self.last_moving_s = t;
+        }
+        for (j, l) in self.limits.iter().enumerate() {
+            let beyond = (s.q[j] - l.upper).max(l.lower - s.q[j]).max(0.0);
+            self.max_position_violation = self.max_position_violation.max(beyond);
+        }
+        let Some(plan) = plan else { return };
+        let t_plan = *self.first_plan_s.get_or_insert(t);
+        if t - t_plan < SETTLE_S {
+            return;
+        }
+        if self.stop_window.is_some_and(|(a, b)| t >= a && t <= b) {
+            return;
+        }
+        // plans are scripted from the clock, so u(t) of the newest plan is the reference
+        if interpolate(plan, s.header.stamp_ns, &mut self.scratch) != Interpolated::Within {
+            return;
+        }
+        if s.header.stamp_ns - plan.header.stamp_ns > 100_000_000 {
+            return; // the plan tool is gone; the tracker is stopping, not tracking
+        }
+        self.samples += 1;
+        for j in 0..self.n {
+            let e = s.qdot[j] - self.scratch[j];
+            self.sum_sq[j] += e * e;
+            self.max_abs[j] = self.max_abs[j].max(e.abs());
+        }
+        let _ = self.moving_after;
+    }
+}
+
+/// Arguments of `pathwise sim track`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SimTrackArgs {
+    /// Simulated seconds to run.
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f64,
+    /// Velocity profile of the scripted plan.
+    #[arg(long, value_enum, default_value = "sine")]
+    pub pattern: Pattern,
+    /// Amplitude as a fraction of each joint's velocity limit.
+    #[arg(long, default_value_t = 0.15)]
+    pub amplitude: f64,
+    /// Period of the profile (s).
+    #[arg(long, default_value_t = 2.0)]
+    pub period: f64,
+    #[command(flatten)]
+    pub common: crate::cli::SimCommon,
+}
+
+/// Runs the command; returns the process exit code.
+pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
+    let path = config_path(args.common.config.clone());
+    let cfg = PathwiseConfig::load(path.as_deref()).map_err(|e| e.to_string())?;
+    let desc = cfg.robot_description().map_err(|e| e.to_string())?;
+    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
+        .map_err(|e| e.to_string())?;
+    let mut opts = args.common.stack_options(&cfg, args.seconds, "sim-track")?;
+    let kill_at = opts
+        .faults
+        .iter()
+        .find(|f| f.kind == FaultKind::KillController)
+        .map(|f| f.at_s);
+    let restart_at = opts
+        .faults
+        .iter()
+        .find(|f| f.kind == FaultKind::Restart && kill_at.is_some_and(|k| f.at_s > k))
+        .map(|f| f.at_s);
+    let mut obs = TrackObserver {
+        n: chain.dof(),
+        first_plan_s: None,
+        sum_sq: [0.0; MAX_DOF],
+        max_abs: [0.0; MAX_DOF],
+        samples: 0,
+        moving_after: None,
+        last_moving_s: 0.0,
+        scratch: [0.0; MAX_DOF],
+        stop_window: kill_at.map(|k| (k, restart_at.map(|r| r + SETTLE_S).unwrap_or(f64::MAX))),
+        max_position_violation: 0.0,
+        safe_stop_at: None,
+        zero_command_at: None,
+        limits: chain.limits.clone(),
+    };
+    let controller = vec![
+        "plan".to_string(),
+        "publish".into(),
+        "--pattern".into(),
+        format!("{:?}", args.pattern).to_lowercase(),
+        "--amplitude".into(),
+        args.amplitude.to_string(),
+        "--period".into(),
+        args.period.to_string(),
+    ];
+    let outcome = run_stack(&mut opts, controller, &mut obs)?;
+    let n = chain.dof();
+    let rms: Vec<f64> = (0..n)
+        .map(|j| (obs.sum_sq[j] / obs.samples.max(1) as f64).sqrt())
+        .collect();
+    let amplitude: Vec<f64> = chain
+        .limits
+        .iter()
+        .map(|l| pattern_value(Pattern::Step, args.amplitude, 1.0, l.velocity, 0.0).abs())
+        .collect();
+    let tol: Vec<f64> = amplitude.iter().map(|a| (a * RMS_TOLERANCE_FRACTION).max(1e-3)).collect();
+    let tracked = obs.samples > 100 && rms.iter().zip(&tol).all(|(r, t)| r <= t);
+    let ramp = cfg.tracker.ramp_time_s;
+    let stopped_after = kill_at.map(|k| {
+        // from the kill to the last sample with any joint moving (before a restart)
+        let end = restart_at.unwrap_or(f64::MAX);
+        if obs.last_moving_s > k && obs.last_moving_s < end {
+            obs.last_moving_s - k
+        } else {
+            0.0
+        }
+    });
+    let t = outcome.tracker.clone().unwrap_or_default();
+    let safe = t.max_velocity_ratio <= 1.0 && obs.max_position_violation <= 1e-3;
+    let ok = tracked
+        && safe
+        && outcome.unexpected_exits.is_empty()
+        && !outcome.timed_out
+        && outcome.tracker.is_some();
+    let report = crate::report::build(
+        "sim track",
+        ok,
+        json!({"object": cfg.sim.object.name, "seed": 0, "clock": opts.clock.as_str(),
+               "pattern": format!("{:?}", args.pattern).to_lowercase(),
+               "amplitude_fraction": args.amplitude, "period_s": args.period}),
+        json!({
+            "kind": "track",
+            "joints": chain.joint_names,
+            "samples": obs.samples,
+            "rms_velocity_error": rms,
+            "max_velocity_error": &obs.max_abs[..n],
+            "rms_tolerance": tol,
+            "tracked": tracked,
+            "max_position_limit_violation": obs.max_position_violation,
+            "plan_stopped_at_s": kill_at,
+            "at_rest_after_plan_stop_s": stopped_after,
+            "safe_stop_after_plan_stop_s": kill_at.zip(obs.safe_stop_at).map(|(k, s)| s - k),
+            "zero_command_after_safe_stop_s": obs.safe_stop_at.zip(obs.zero_command_at).map(|(s, z)| z - s),
+            "at_rest_after_safe_stop_s": obs.safe_stop_at.zip(stopped_after.zip(kill_at)).map(|(s, (a, k))| (k + a - s).max(0.0)),
+            "ramp_time_s": ramp,
+            "plan_max_age_s": cfg.tracker.plan_max_age_s,
+        }),
+        json!({"model": "scripted", "plans_seen_by_launcher": outcome.plans_seen}),
+        &outcome,
+        &opts.run_dir,
+    );
+    crate::report::write(&args.common.report_path(&opts.run_dir), &report)?;
+    eprintln!(
+        "sim track: {} — {:.1} s simulated in {:.1} s; worst RMS velocity error {:.4} (tolerance {:.4}); max velocity ratio {:.3}; report {}",
+        if ok { "OK" } else { "FAILED" },
+        outcome.sim_seconds,
+        outcome.wall_seconds,
+        rms.iter().cloned().fold(0.0, f64::max),
+        tol.iter().cloned().fold(f64::MAX, f64::min),
+        t.max_velocity_ratio,
+        args.common.report_path(&opts.run_dir).display()
+    );
+    Ok(if ok { 0 } else { 1 })
+}

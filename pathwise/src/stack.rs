@@ -1,0 +1,269 @@
+//! The simulated stack as separate OS processes: start in order (bridge, tracker, planner),
+//! monitor on the simulated clock with a live status line, inject faults, stop cleanly.
+
+use crate::faults::{Fault, FaultKind};
+use crate::supervisor::Role;
+use pathwise_lowlevel::runner::TrackerSummary;
+use pathwise_shared::clock::ClockMode;
+use pathwise_shared::ipc::{self, LatestSubscriber};
+use pathwise_shared::services::ServiceNames;
+use pathwise_shared::{Command, Plan, RobotState, TrackerStats};
+use pathwise_simbridge::bridge::BridgeSummary;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Index of each role in start order.
+const SIMBRIDGE: usize = 0;
+const LOWLEVEL: usize = 1;
+const CONTROLLER: usize = 2;
+
+/// What every `sim` command shares.
+#[derive(Debug, Clone)]
+pub struct StackOptions {
+    /// Service prefix of this run (unique per run unless given).
+    pub prefix: String,
+    /// Configuration file passed to every process.
+    pub config: Option<PathBuf>,
+    /// Clock.
+    pub clock: ClockMode,
+    /// Simulated seconds to run.
+    pub seconds: f64,
+    /// Folder for logs and statistics.
+    pub run_dir: PathBuf,
+    /// Faults to inject.
+    pub faults: Vec<Fault>,
+    /// Wall-clock limit for the whole run (s), against hangs.
+    pub wall_limit_s: f64,
+}
+
+/// Observes the run, one state sample at a time (the launcher samples the newest state).
+pub trait Observer {
+    /// A new state sample, with the newest plan seen (if any).
+    fn observe(&mut self, t_s: f64, state: &RobotState, plan: Option<&Plan>);
+    /// A new tracker command sample, at `t_s` of the run's clock.
+    fn observe_command(&mut self, _t_s: f64, _command: &Command) {}
+}
+
+/// The launcher's view of a finished run.
+pub struct StackOutcome {
+    /// Simulated seconds observed.
+    pub sim_seconds: f64,
+    /// Per-role results (name, pid, exit code, restarts, killed on purpose).
+    pub roles: Vec<(String, u32, Option<i32>, u32, bool)>,
+    /// Tracker statistics (from its file).
+    pub tracker: Option<TrackerSummary>,
+    /// Bridge statistics (from its file).
+    pub bridge: Option<BridgeSummary>,
+    /// Plans seen by the launcher and their distinct producers.
+    pub plans_seen: u64,
+    /// Faults as injected.
+    pub faults: Vec<Fault>,
+    /// Stopped by Ctrl-C.
+    pub interrupted: bool,
+    /// A process died that was not killed on purpose (name and code).
+    pub unexpected_exits: Vec<(String, i32)>,
+    /// Wall seconds.
+    pub wall_seconds: f64,
+    /// Hit the wall-clock limit.
+    pub timed_out: bool,
+}
+
+fn common_args(role: &str, o: &StackOptions) -> Vec<String> {
+    let mut a = vec![role.to_string(), "--prefix".into(), o.prefix.clone()];
+    a.extend(["--clock".into(), o.clock.as_str().into()]);
+    if let Some(c) = &o.config {
+        a.extend(["--config".into(), c.display().to_string()]);
+    }
+    a
+}
+
+/// Runs the stack: `controller_args` is the command line of the planner role (the plan tool
+/// or the controller, e.g. `plan publish --pattern sine`); prefix, clock and config are
+/// appended here.
+pub fn run_stack(
+    o: &mut StackOptions,
+    controller_args: Vec<String>,
+    observer: &mut dyn Observer,
+) -> Result<StackOutcome, String> {
+    std::fs::create_dir_all(&o.run_dir)
+        .map_err(|e| format!("cannot create {}: {e}", o.run_dir.display()))?;
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find own executable: {e}"))?;
+    let stats_bridge = o.run_dir.join("simbridge.json");
+    let stats_tracker = o.run_dir.join("lowlevel.json");
+    let _ = std::fs::remove_file(&stats_bridge);
+    let _ = std::fs::remove_file(&stats_tracker);
+    let mut bridge_args = common_args("simbridge", o);
+    bridge_args.extend(["--stats".into(), stats_bridge.display().to_string()]);
+    let mut tracker_args = common_args("lowlevel", o);
+    tracker_args.extend(["--stats".into(), stats_tracker.display().to_string()]);
+    let mut ctl_args = controller_args;
+    ctl_args.extend(common_args("", o).into_iter().skip(1));
+    let mut roles = vec![
+        Role::new("simbridge", bridge_args, o.run_dir.join("simbridge.log")),
+        Role::new("lowlevel", tracker_args, o.run_dir.join("lowlevel.log")),
+        Role::new("controller", ctl_args, o.run_dir.join("controller.log")),
+    ];
+    let names = ServiceNames::new(&o.prefix);
+    let node = ipc::node("launcher").map_err(|e| e.to_string())?;
+    let state_sub: LatestSubscriber<RobotState> =
+        ipc::latest_subscriber(&node, &names.state()).map_err(|e| e.to_string())?;
+    let plan_sub: LatestSubscriber<Plan> =
+        ipc::latest_subscriber(&node, &names.plan()).map_err(|e| e.to_string())?;
+    let cmd_sub: LatestSubscriber<Command> =
+        ipc::latest_subscriber(&node, &names.command()).map_err(|e| e.to_string())?;
+    let stats_sub: LatestSubscriber<TrackerStats> =
+        ipc::latest_subscriber(&node, &names.tracker_stats()).map_err(|e| e.to_string())?;
+    let interrupted = Arc::new(AtomicBool::new(false));
+    for sig in [libc::SIGINT, libc::SIGTERM] {
+        let _ = signal_hook_register(sig, Arc::clone(&interrupted));
+    }
+    let wall0 = Instant::now();
+    for r in roles.iter_mut() {
+        r.start(&exe)
+            .map_err(|e| format!("cannot start {}: {e}", r.name))?;
+        std::thread::sleep(Duration::from_millis(30));
+    }
+    let tty = std::io::stderr().is_terminal();
+    let mut last_status = Instant::now();
+    let mut t0: Option<i64> = None;
+    let mut t_s = 0.0;
+    let mut plan: Option<Plan> = None;
+    let mut plans_seen = 0u64;
+    let mut stats = TrackerStats::default();
+    let mut unexpected = Vec::new();
+    let mut timed_out = false;
+    let mut killed: Vec<usize> = Vec::new();
+    let mut last_seq = 0u64;
+    loop {
+        if interrupted.load(Ordering::Relaxed) {
+            break;
+        }
+        if wall0.elapsed().as_secs_f64() > o.wall_limit_s {
+            timed_out = true;
+            break;
+        }
+        if let Some(p) = ipc::take_latest(&plan_sub) {
+            plans_seen += 1;
+            plan = Some(p);
+        }
+        if let Some(s) = ipc::take_latest(&stats_sub) {
+            stats = s;
+        }
+        if let Some(s) = ipc::take_latest(&state_sub) {
+            if s.header.seq != last_seq {
+                last_seq = s.header.seq;
+                let t = *t0.get_or_insert(s.header.stamp_ns);
+                t_s = (s.header.stamp_ns - t) as f64 * 1e-9;
+                observer.observe(t_s, &s, plan.as_ref());
+            }
+        }
+        if let (Some(c), Some(t)) = (ipc::take_latest(&cmd_sub), t0) {
+            observer.observe_command((c.header.stamp_ns - t) as f64 * 1e-9, &c);
+        }
+        // faults, on the clock
+        for f in o.faults.iter_mut().filter(|f| f.injected_at_s.is_none() && t_s >= f.at_s) {
+            f.injected_at_s = Some(t_s);
+            tracing::info!("fault: {:?} at {:.3} s", f.kind, t_s);
+            match f.kind {
+                FaultKind::KillController | FaultKind::KillLowlevel | FaultKind::KillSimbridge => {
+                    let i = match f.kind {
+                        FaultKind::KillController => CONTROLLER,
+                        FaultKind::KillLowlevel => LOWLEVEL,
+                        _ => SIMBRIDGE,
+                    };
+                    roles[i].signal(libc::SIGKILL);
+                    killed.push(i);
+                }
+                FaultKind::StopController => roles[CONTROLLER].signal(libc::SIGSTOP),
+                FaultKind::ContController => roles[CONTROLLER].signal(libc::SIGCONT),
+                FaultKind::Restart => {
+                    for i in killed.drain(..) {
+                        // let the kernel reap it first
+                        let r = &mut roles[i];
+                        let until = Instant::now() + Duration::from_secs(2);
+                        while r.running() && Instant::now() < until {
+                            std::thread::sleep(Duration::from_millis(5));
+                        }
+                        r.start(&exe)
+                            .map_err(|e| format!("cannot restart {}: {e}", r.name))?;
+                    }
+                }
+            }
+        }
+        for r in roles.iter_mut() {
+            if !r.running() {
+                if let Some(code) = r.exit_code {
+                    if !r.killed_on_purpose && !unexpected.iter().any(|(n, _)| n == r.name) {
+                        tracing::error!(
+                            "{} exited with code {code}; its log: {}",
+                            r.name,
+                            r.log().display()
+                        );
+                        unexpected.push((r.name.to_string(), code));
+                    }
+                }
+            }
+        }
+        if !unexpected.is_empty() {
+            break;
+        }
+        if t_s >= o.seconds {
+            break;
+        }
+        if last_status.elapsed() > Duration::from_millis(if tty { 200 } else { 5000 }) {
+            last_status = Instant::now();
+            status_line(tty, t_s, o.seconds, &stats);
+        }
+        std::thread::sleep(Duration::from_micros(300));
+    }
+    if tty {
+        eprintln!();
+    }
+    // stop in reverse order: planner, tracker, bridge
+    for r in roles.iter_mut().rev() {
+        r.stop(Duration::from_secs(3));
+    }
+    let read = |p: &Path| std::fs::read_to_string(p).ok();
+    Ok(StackOutcome {
+        sim_seconds: t_s,
+        roles: roles
+            .iter()
+            .map(|r| (r.name.to_string(), r.pid, r.exit_code, r.restarts, r.killed_on_purpose))
+            .collect(),
+        tracker: read(&stats_tracker).and_then(|t| serde_json::from_str(&t).ok()),
+        bridge: read(&stats_bridge).and_then(|t| serde_json::from_str(&t).ok()),
+        plans_seen,
+        faults: o.faults.clone(),
+        interrupted: interrupted.load(Ordering::Relaxed),
+        unexpected_exits: unexpected,
+        wall_seconds: wall0.elapsed().as_secs_f64(),
+        timed_out,
+    })
+}
+
+fn signal_hook_register(sig: i32, flag: Arc<AtomicBool>) -> std::io::Result<()> {
+    pathwise_shared::rt::register_flag(sig, flag)
+}
+
+fn status_line(tty: bool, t: f64, total: f64, s: &TrackerStats) {
+    let line = format!(
+        "sim {:6.2}/{:.0} s | tracker lateness p99 {:6.1} us max {:7.1} us | plan age p50 {:5.1} ms | rejected {} | {}",
+        t,
+        total,
+        s.lateness_us[1],
+        s.lateness_us[3],
+        s.plan_age_ms[0],
+        s.rejected_plans,
+        if s.in_safe_stop != 0 { "SAFE-STOP" } else { "tracking" }
+    );
+    let mut err = std::io::stderr();
+    if tty {
+        let _ = write!(err, "\r{line}\x1b[K");
+    } else {
+        let _ = writeln!(err, "{line}");
+    }
+    let _ = err.flush();
+}

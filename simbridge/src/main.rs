@@ -1,0 +1,26 @@
+//! `simbridge`: the simulated robot and world as a standalone process (the launcher runs the
+//! same code as `pathwise simbridge`).
+
+use clap::Parser;
+
+#[derive(Parser)]
+#[command(name = "simbridge", about = "pathwise simulated robot and world (rapier3d)")]
+struct Cli {
+    #[command(flatten)]
+    args: pathwise_simbridge::bridge::SimbridgeArgs,
+}
+
+fn main() {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| "info".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    if let Err(e) = pathwise_simbridge::bridge::run(&cli.args) {
+        eprintln!("simbridge: error: {e}");
+        std::process::exit(e.exit_code());
+    }
+}
