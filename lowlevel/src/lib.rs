@@ -11,4 +11,4 @@
 pub mod runner;
 pub mod tracker;
 
-pub use tracker::{Tracker, TrackerParams, TickInput, TickOutcome};
+pub use tracker::{TickInput, TickOutcome, Tracker, TrackerParams};

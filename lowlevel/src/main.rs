@@ -4,7 +4,10 @@
 use clap::Parser;
 
 #[derive(Parser)]
-#[command(name = "lowlevel", about = "pathwise 1 kHz interpolating PI velocity tracker")]
+#[command(
+    name = "lowlevel",
+    about = "pathwise 1 kHz interpolating PI velocity tracker"
+)]
 struct Cli {
     #[command(flatten)]
     args: pathwise_lowlevel::runner::LowlevelArgs,
@@ -13,8 +16,7 @@ struct Cli {
 fn main() {
     tracing_subscriber::fmt()
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| "info".into()),
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
         )
         .with_writer(std::io::stderr)
         .init();

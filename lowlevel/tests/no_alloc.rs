@@ -120,7 +120,10 @@ fn the_tracker_loop_allocates_only_iceoryx2s_sample_state() {
         5000,
         "exactly one allocation (iceoryx2's sample state) per command sent in 5000 cycles"
     );
-    assert!(LARGEST.with(Cell::get) <= 64, "only the small sample-state block");
+    assert!(
+        LARGEST.with(Cell::get) <= 64,
+        "only the small sample-state block"
+    );
 }
 
 #[test]
@@ -155,7 +158,14 @@ fn the_tracker_tick_itself_allocates_nothing() {
                 set_counting(false);
             }
             set_counting(counting);
-            t.tick(TickInput { now_ns: now, state: &s, state_fresh: ms % 3000 < 2500 }, &mut out);
+            t.tick(
+                TickInput {
+                    now_ns: now,
+                    state: &s,
+                    state_fresh: ms % 3000 < 2500,
+                },
+                &mut out,
+            );
             set_counting(false);
         }
     };

@@ -132,7 +132,12 @@ fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
         faults: Vec::new(),
         wall_limit_s: a.seconds * 3.0 + 30.0,
     };
-    let controller = vec!["plan".into(), "publish".into(), "--pattern".into(), "sine".into()];
+    let controller = vec![
+        "plan".into(),
+        "publish".into(),
+        "--pattern".into(),
+        "sine".into(),
+    ];
     let outcome = run_stack(&mut opts, controller, &mut Nothing);
     for l in load.iter_mut() {
         let _ = l.kill();

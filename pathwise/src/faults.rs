@@ -33,9 +33,9 @@ pub struct Fault {
 pub fn parse_faults(list: &str) -> Result<Vec<Fault>, String> {
     let mut out = Vec::new();
     for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let (event, time) = item
-            .split_once('@')
-            .ok_or_else(|| format!("--fault: '{item}' is not EVENT@TIME (e.g. kill-controller@5s)"))?;
+        let (event, time) = item.split_once('@').ok_or_else(|| {
+            format!("--fault: '{item}' is not EVENT@TIME (e.g. kill-controller@5s)")
+        })?;
         let kind = match event {
             "kill-controller" => FaultKind::KillController,
             "stop-controller" => FaultKind::StopController,
@@ -55,7 +55,9 @@ pub fn parse_faults(list: &str) -> Result<Vec<Fault>, String> {
             .parse()
             .ok()
             .filter(|v: &f64| v.is_finite() && *v >= 0.0)
-            .ok_or_else(|| format!("--fault: time '{time}' of '{item}' is not a number of seconds >= 0"))?;
+            .ok_or_else(|| {
+                format!("--fault: time '{time}' of '{item}' is not a number of seconds >= 0")
+            })?;
         out.push(Fault {
             kind,
             at_s,

@@ -25,7 +25,8 @@ pub struct InspectArgs {
 
 /// Runs the command; errors are bad input (exit code 2).
 pub fn run(args: &InspectArgs) -> Result<(), String> {
-    let desc = RobotDescription::from_urdf_file(&args.urdf).map_err(|e: ModelError| e.to_string())?;
+    let desc =
+        RobotDescription::from_urdf_file(&args.urdf).map_err(|e: ModelError| e.to_string())?;
     let tip = match &args.tip {
         Some(t) => t.clone(),
         None => desc
@@ -60,7 +61,7 @@ pub fn run(args: &InspectArgs) -> Result<(), String> {
                 "type": j.kind.as_str(),
                 "lower": (j.kind != JointKind::Continuous).then_some(j.limits.lower),
                 "upper": (j.kind != JointKind::Continuous).then_some(j.limits.upper),
-                "velocity": j.limits.velocity,
+                "velocity": (j.limits.velocity > 0.0).then_some(j.limits.velocity),
                 "effort": j.limits.effort,
                 "in_chain": chain.joint_names.contains(&j.name),
             })
@@ -86,9 +87,18 @@ pub fn run(args: &InspectArgs) -> Result<(), String> {
         "mesh_collisions_not_loaded": meshes,
     });
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out).expect("serialises"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).expect("serialises")
+        );
     } else {
-        println!("robot {} — chain {} -> {} ({} actuated joints)", desc.name, chain.root, chain.tip, chain.dof());
+        println!(
+            "robot {} — chain {} -> {} ({} actuated joints)",
+            desc.name,
+            chain.root,
+            chain.tip,
+            chain.dof()
+        );
         for j in &joints {
             println!("  {}", j);
         }

@@ -82,7 +82,11 @@ pub fn run(args: &PlanPublishArgs) -> Result<u64, Box<dyn std::error::Error>> {
         format!("--{flag} = {v}, allowed: {allowed}").into()
     };
     if !(0.0..=1.0).contains(&args.amplitude) {
-        return Err(bad("amplitude", args.amplitude, "0 ..= 1 (fraction of the limit)"));
+        return Err(bad(
+            "amplitude",
+            args.amplitude,
+            "0 ..= 1 (fraction of the limit)",
+        ));
     }
     if !(args.period > 0.0 && args.period.is_finite()) {
         return Err(bad("period", args.period, "> 0"));
@@ -91,7 +95,7 @@ pub fn run(args: &PlanPublishArgs) -> Result<u64, Box<dyn std::error::Error>> {
         return Err(bad("rate", args.rate, "0 < rate <= 1000"));
     }
     let knots = (args.horizon / args.knot_dt).round() as usize + 1;
-    if !(args.knot_dt > 0.0) || knots < 2 || knots > MAX_KNOTS {
+    if args.knot_dt.is_nan() || args.knot_dt <= 0.0 || !(2..=MAX_KNOTS).contains(&knots) {
         return Err(format!(
             "--horizon {} / --knot-dt {} gives {knots} knots, allowed 2 ..= {MAX_KNOTS}",
             args.horizon, args.knot_dt
@@ -159,12 +163,21 @@ pub fn run(args: &PlanPublishArgs) -> Result<u64, Box<dyn std::error::Error>> {
                 let t = (now - t0 + k as i64 * dt_ns) as f64 * 1e-9;
                 plan.u[k] = [0.0; pathwise_shared::MAX_DOF];
                 for &j in &joints {
-                    plan.u[k][j] =
-                        pattern_value(args.pattern, args.amplitude, args.period, chain.limits[j].velocity, t);
+                    plan.u[k][j] = pattern_value(
+                        args.pattern,
+                        args.amplitude,
+                        args.period,
+                        chain.limits[j].velocity,
+                        t,
+                    );
                 }
             }
             let _ = publisher.send_copy(plan);
-            next_ns = if next_ns == i64::MIN { now + period_ns } else { next_ns + period_ns };
+            next_ns = if next_ns == i64::MIN {
+                now + period_ns
+            } else {
+                next_ns + period_ns
+            };
             if next_ns <= now {
                 next_ns = now + period_ns;
             }

@@ -70,8 +70,12 @@ pub fn build(
 /// Writes `report` to `path` (creating folders).
 pub fn write(path: &Path, report: &Value) -> Result<(), String> {
     if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
-    std::fs::write(path, serde_json::to_string_pretty(report).expect("serialises"))
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    std::fs::write(
+        path,
+        serde_json::to_string_pretty(report).expect("serialises"),
+    )
+    .map_err(|e| format!("cannot write {}: {e}", path.display()))
 }

@@ -28,6 +28,7 @@ struct TrackObserver {
     samples: u64,
     moving_after: Option<f64>,
     last_moving_s: f64,
+    last_moving_joint: usize,
     scratch: [f64; MAX_DOF],
     stop_window: Option<(f64, f64)>,
     /// First safe-stop command after the plan stopped, and the first all-zero command.
@@ -39,7 +40,9 @@ struct TrackObserver {
 
 impl Observer for TrackObserver {
     fn observe_command(&mut self, t: f64, c: &Command) {
-        let Some((from, to)) = self.stop_window else { return };
+        let Some((from, to)) = self.stop_window else {
+            return;
+        };
         if t < from || t > to {
             return;
         }
@@ -55,9 +58,12 @@ impl Observer for TrackObserver {
     }
 
     fn observe(&mut self, t: f64, s: &RobotState, plan: Option<&Plan>) {
-        let moving = s.qdot[..self.n].iter().any(|v| v.abs() > REST_VELOCITY);
-        if moving {
+        if let Some(j) = s.qdot[..self.n]
+            .iter()
+            .position(|v| v.abs() > REST_VELOCITY)
+        {
             self.last_moving_s = t;
+            self.last_moving_joint = j;
         }
         for (j, l) in self.limits.iter().enumerate() {
             let beyond = (s.q[j] - l.upper).max(l.lower - s.q[j]).max(0.0);
@@ -103,6 +109,7 @@ pub struct SimTrackArgs {
     /// Period of the profile (s).
     #[arg(long, default_value_t = 2.0)]
     pub period: f64,
+    /// Flags every `sim` command takes.
     #[command(flatten)]
     pub common: crate::cli::SimCommon,
 }
@@ -133,6 +140,7 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         samples: 0,
         moving_after: None,
         last_moving_s: 0.0,
+        last_moving_joint: 0,
         scratch: [0.0; MAX_DOF],
         stop_window: kill_at.map(|k| (k, restart_at.map(|r| r + SETTLE_S).unwrap_or(f64::MAX))),
         max_position_violation: 0.0,
@@ -160,7 +168,10 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         .iter()
         .map(|l| pattern_value(Pattern::Step, args.amplitude, 1.0, l.velocity, 0.0).abs())
         .collect();
-    let tol: Vec<f64> = amplitude.iter().map(|a| (a * RMS_TOLERANCE_FRACTION).max(1e-3)).collect();
+    let tol: Vec<f64> = amplitude
+        .iter()
+        .map(|a| (a * RMS_TOLERANCE_FRACTION).max(1e-3))
+        .collect();
     let tracked = obs.samples > 100 && rms.iter().zip(&tol).all(|(r, t)| r <= t);
     let ramp = cfg.tracker.ramp_time_s;
     let stopped_after = kill_at.map(|k| {
@@ -196,6 +207,7 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
             "max_position_limit_violation": obs.max_position_violation,
             "plan_stopped_at_s": kill_at,
             "at_rest_after_plan_stop_s": stopped_after,
+            "last_joint_to_rest": chain.joint_names.get(obs.last_moving_joint),
             "safe_stop_after_plan_stop_s": kill_at.zip(obs.safe_stop_at).map(|(k, s)| s - k),
             "zero_command_after_safe_stop_s": obs.safe_stop_at.zip(obs.zero_command_at).map(|(s, z)| z - s),
             "at_rest_after_safe_stop_s": obs.safe_stop_at.zip(stopped_after.zip(kill_at)).map(|(s, (a, k))| (k + a - s).max(0.0)),

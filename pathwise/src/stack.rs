@@ -101,7 +101,7 @@ pub fn run_stack(
     tracker_args.extend(["--stats".into(), stats_tracker.display().to_string()]);
     let mut ctl_args = controller_args;
     ctl_args.extend(common_args("", o).into_iter().skip(1));
-    let mut roles = vec![
+    let mut roles = [
         Role::new("simbridge", bridge_args, o.run_dir.join("simbridge.log")),
         Role::new("lowlevel", tracker_args, o.run_dir.join("lowlevel.log")),
         Role::new("controller", ctl_args, o.run_dir.join("controller.log")),
@@ -164,7 +164,11 @@ pub fn run_stack(
             observer.observe_command((c.header.stamp_ns - t) as f64 * 1e-9, &c);
         }
         // faults, on the clock
-        for f in o.faults.iter_mut().filter(|f| f.injected_at_s.is_none() && t_s >= f.at_s) {
+        for f in o
+            .faults
+            .iter_mut()
+            .filter(|f| f.injected_at_s.is_none() && t_s >= f.at_s)
+        {
             f.injected_at_s = Some(t_s);
             tracing::info!("fault: {:?} at {:.3} s", f.kind, t_s);
             match f.kind {
@@ -231,7 +235,15 @@ pub fn run_stack(
         sim_seconds: t_s,
         roles: roles
             .iter()
-            .map(|r| (r.name.to_string(), r.pid, r.exit_code, r.restarts, r.killed_on_purpose))
+            .map(|r| {
+                (
+                    r.name.to_string(),
+                    r.pid,
+                    r.exit_code,
+                    r.restarts,
+                    r.killed_on_purpose,
+                )
+            })
             .collect(),
         tracker: read(&stats_tracker).and_then(|t| serde_json::from_str(&t).ok()),
         bridge: read(&stats_bridge).and_then(|t| serde_json::from_str(&t).ok()),

@@ -44,7 +44,7 @@ pub fn monotonic_ns() -> i64 {
     };
     // SAFETY: clock_gettime writes into the valid timespec we pass.
     unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
-    ts.tv_sec as i64 * 1_000_000_000 + ts.tv_nsec as i64
+    ts.tv_sec * 1_000_000_000 + ts.tv_nsec
 }
 
 /// Sleeps until the absolute CLOCK_MONOTONIC time `deadline_ns` (clock_nanosleep with

@@ -26,7 +26,11 @@ impl AtomicHistogram {
 
     /// Records one value (negative values count as zero). Lock-free, allocation-free.
     pub fn record(&self, value: f64) {
-        let v = if value.is_finite() { value.max(0.0) } else { 0.0 };
+        let v = if value.is_finite() {
+            value.max(0.0)
+        } else {
+            0.0
+        };
         let i = ((v / self.bucket_width) as usize).min(self.buckets.len() - 1);
         self.buckets[i].fetch_add(1, Ordering::Relaxed);
         self.count.fetch_add(1, Ordering::Relaxed);

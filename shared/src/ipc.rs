@@ -77,8 +77,7 @@ fn service<T: ZeroCopySend + Debug + Copy + 'static>(
     node: &Node<Ipc>,
     name: &str,
     max_publishers: usize,
-) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, T, ()>, IpcError>
-{
+) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, T, ()>, IpcError> {
     let err = |e: &dyn Debug| IpcError::Service {
         service: name.to_string(),
         reason: format!("{e:?}"),

@@ -49,7 +49,10 @@ fn dh_flange(q: &[f64]) -> Matrix4<f64> {
 }
 
 fn configs() -> Vec<Vec<f64>> {
-    let mut out = vec![vec![0.0; 7], vec![0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]];
+    let mut out = vec![
+        vec![0.0; 7],
+        vec![0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785],
+    ];
     // deterministic pseudo-random configurations within the limits
     let mut s: u64 = 12345;
     for _ in 0..50 {
@@ -58,7 +61,9 @@ fn configs() -> Vec<Vec<f64>> {
                 .limits
                 .iter()
                 .map(|l| {
-                    s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    s = s
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
                     let u = (s >> 11) as f64 / (1u64 << 53) as f64;
                     l.lower + u * (l.upper - l.lower)
                 })
@@ -102,8 +107,14 @@ fn jacobian_matches_finite_differences() {
         let t1 = chain.forward_kinematics(&qp);
         let dp = (t1.translation.vector - t0.translation.vector) / h;
         let dr = (t1.rotation * t0.rotation.inverse()).scaled_axis() / h;
-        assert!((dp - jac.fixed_view::<3, 1>(0, i)).norm() < 1e-5, "linear col {i}");
-        assert!((dr - jac.fixed_view::<3, 1>(3, i)).norm() < 1e-5, "angular col {i}");
+        assert!(
+            (dp - jac.fixed_view::<3, 1>(0, i)).norm() < 1e-5,
+            "linear col {i}"
+        );
+        assert!(
+            (dr - jac.fixed_view::<3, 1>(3, i)).norm() < 1e-5,
+            "angular col {i}"
+        );
     }
 }
 
@@ -126,9 +137,7 @@ fn k_pose(urdf_path: &std::path::Path, tip: &str, q: &[f64]) -> Isometry3<f64> {
     let r = t.rotation;
     Isometry3::from_parts(
         nalgebra::Translation3::new(tr.x, tr.y, tr.z),
-        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-            r.w, r.i, r.j, r.k,
-        )),
+        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r.w, r.i, r.j, r.k)),
     )
 }
 

@@ -12,9 +12,9 @@
 //! base gets zero velocity and the arm is damped to rest (as the Panda's reflex would stop it).
 
 use crate::world::{SimWorld, WorldError};
+use iceoryx2::port::update_connections::UpdateConnections;
 use pathwise_shared::clock::{monotonic_ns, sleep_until_ns, ClockMode};
 use pathwise_shared::config::{config_path, ConfigError, PathwiseConfig};
-use iceoryx2::port::update_connections::UpdateConnections;
 use pathwise_shared::ipc::{self, IpcError};
 use pathwise_shared::services::{ServiceNames, DEFAULT_PREFIX};
 use pathwise_shared::{Command, Header, RobotState, MAX_DOF};
@@ -149,12 +149,16 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
             ClockMode::Sim => {
                 // present: wait up to lockstep_wait; absent (it missed a deadline): give it a
                 // short chance each step to rejoin; never started: wait for it
-                let patience = if tracker_present { wait_ns } else { ABSENT_WAIT_NS };
+                let patience = if tracker_present {
+                    wait_ns
+                } else {
+                    ABSENT_WAIT_NS
+                };
                 let deadline = monotonic_ns() + patience;
                 let mut polls = 0u32;
                 loop {
                     polls += 1;
-                    if polls % 64 == 0 {
+                    if polls.is_multiple_of(64) {
                         // deliver the history (this state) to subscribers that joined late
                         let _ = state_pub.update_connections();
                     }
@@ -241,8 +245,11 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     step_us.sort_by(f64::total_cmp);
     summary.step_us_p50 = step_us.get(step_us.len() / 2).copied().unwrap_or(0.0);
     if let Some(p) = &args.stats {
-        std::fs::write(p, serde_json::to_string_pretty(&summary).expect("serialises"))
-            .map_err(|e| SimbridgeError::Stats(p.clone(), e.to_string()))?;
+        std::fs::write(
+            p,
+            serde_json::to_string_pretty(&summary).expect("serialises"),
+        )
+        .map_err(|e| SimbridgeError::Stats(p.clone(), e.to_string()))?;
     }
     tracing::info!(
         "simbridge: {:.2} s simulated in {} steps (p50 {:.0} us/step); object at {:.3}",

@@ -4,7 +4,10 @@
 use clap::Parser;
 
 #[derive(Parser)]
-#[command(name = "simbridge", about = "pathwise simulated robot and world (rapier3d)")]
+#[command(
+    name = "simbridge",
+    about = "pathwise simulated robot and world (rapier3d)"
+)]
 struct Cli {
     #[command(flatten)]
     args: pathwise_simbridge::bridge::SimbridgeArgs,
@@ -13,8 +16,7 @@ struct Cli {
 fn main() {
     tracing_subscriber::fmt()
         .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| "info".into()),
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
         )
         .with_writer(std::io::stderr)
         .init();

@@ -39,7 +39,11 @@ fn the_base_follows_velocity_commands() {
         w.step(&v, &[0.0; 10]);
     }
     let s = state(&w);
-    assert!((s.qdot[0] - 0.1).abs() < 1e-3, "base x velocity {}", s.qdot[0]);
+    assert!(
+        (s.qdot[0] - 0.1).abs() < 1e-3,
+        "base x velocity {}",
+        s.qdot[0]
+    );
     assert!((s.q[0] - 0.1).abs() < 0.01, "base x {}", s.q[0]);
     assert!((s.q[1] + 0.05).abs() < 0.01, "base y {}", s.q[1]);
     let _ = cfg;

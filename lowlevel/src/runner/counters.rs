@@ -138,7 +138,9 @@ impl LoopCounters {
             plan_age_ms: self.plan_age_ms.summary().into(),
             rejected_plans: self.rejected_plans.load(Ordering::Relaxed),
             safe_stops: self.safe_stops.load(Ordering::Relaxed),
-            max_velocity_ratio: f64::from_bits(self.max_velocity_ratio_bits.load(Ordering::Relaxed)),
+            max_velocity_ratio: f64::from_bits(
+                self.max_velocity_ratio_bits.load(Ordering::Relaxed),
+            ),
             state_to_lowlevel_us: self.state_ipc_us.summary().into(),
         }
     }

@@ -150,7 +150,8 @@ impl TrackerLoop {
         c.clock_ns.store(now_ns, Ordering::Relaxed);
         c.record_velocity_ratio(outcome.velocity_ratio);
         c.in_safe_stop.store(outcome.safe_stop, Ordering::Relaxed);
-        c.safe_stops.store(self.tracker.safe_stops(), Ordering::Relaxed);
+        c.safe_stops
+            .store(self.tracker.safe_stops(), Ordering::Relaxed);
         if let Some(age) = outcome.plan_age_ns {
             c.plan_age_ms.record(age as f64 * 1e-6);
         }
@@ -279,7 +280,9 @@ pub fn run(args: &LowlevelArgs) -> Result<TrackerSummary, LowlevelError> {
                 if done > next {
                     // skip the missed slots instead of bursting to catch up
                     let missed = (done - next) / period + 1;
-                    counters.overruns.fetch_add(missed as u64, Ordering::Relaxed);
+                    counters
+                        .overruns
+                        .fetch_add(missed as u64, Ordering::Relaxed);
                     next += missed * period;
                 }
                 if limit_ns.is_some_and(|l| wake - start >= l) {
@@ -323,7 +326,8 @@ fn spawn_reporter(
         .name("lowlevel-report".into())
         .spawn(move || {
             let publisher = ipc::node("lowlevel-report").and_then(|node| {
-                ipc::sole_publisher::<TrackerStats>(&node, &names.tracker_stats()).map(|p| (node, p))
+                ipc::sole_publisher::<TrackerStats>(&node, &names.tracker_stats())
+                    .map(|p| (node, p))
             });
             if let Err(e) = &publisher {
                 tracing::warn!("lowlevel: no statistics service: {e}");
@@ -361,9 +365,24 @@ fn spawn_reporter(
                         rejected_plans: s.rejected_plans,
                         safe_stops: s.safe_stops,
                         clock_ns: clock,
-                        lateness_us: [s.lateness_us.p50, s.lateness_us.p99, s.lateness_us.p999, s.lateness_us.max],
-                        compute_us: [s.compute_us.p50, s.compute_us.p99, s.compute_us.p999, s.compute_us.max],
-                        plan_age_ms: [s.plan_age_ms.p50, s.plan_age_ms.p99, s.plan_age_ms.p999, s.plan_age_ms.max],
+                        lateness_us: [
+                            s.lateness_us.p50,
+                            s.lateness_us.p99,
+                            s.lateness_us.p999,
+                            s.lateness_us.max,
+                        ],
+                        compute_us: [
+                            s.compute_us.p50,
+                            s.compute_us.p99,
+                            s.compute_us.p999,
+                            s.compute_us.max,
+                        ],
+                        plan_age_ms: [
+                            s.plan_age_ms.p50,
+                            s.plan_age_ms.p99,
+                            s.plan_age_ms.p999,
+                            s.plan_age_ms.max,
+                        ],
                         max_velocity_ratio: s.max_velocity_ratio,
                         sched_fifo: u32::from(counters.sched_fifo.load(Ordering::Relaxed)),
                         in_safe_stop: u32::from(counters.in_safe_stop.load(Ordering::Relaxed)),

@@ -45,7 +45,10 @@ mod tests {
         let v = clamp_velocity_to_position_limits(2.0, 0.95, &L, 10.0);
         assert!((v - 1.0).abs() < 1e-12);
         // moving away from the limit is not restricted by it
-        assert_eq!(clamp_velocity_to_position_limits(-2.0, 0.95, &L, 10.0), -2.0);
+        assert_eq!(
+            clamp_velocity_to_position_limits(-2.0, 0.95, &L, 10.0),
+            -2.0
+        );
     }
 
     #[test]

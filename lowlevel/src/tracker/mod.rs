@@ -3,12 +3,12 @@
 mod clamp;
 mod interpolation;
 mod plan_gate;
-mod tracker;
+mod velocity_tracker;
 
 pub use clamp::{clamp_velocity_to_position_limits, slew};
 pub use interpolation::{interpolate, Interpolated};
 pub use plan_gate::PlanGate;
-pub use tracker::{TickInput, TickOutcome, Tracker, TrackerParams};
+pub use velocity_tracker::{TickInput, TickOutcome, Tracker, TrackerParams};
 
 #[cfg(test)]
 mod tests;

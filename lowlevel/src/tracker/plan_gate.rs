@@ -62,7 +62,12 @@ impl PlanGate {
         verdict
     }
 
-    fn check(&self, plan: &Plan, velocity_limits: &[f64], now_ns: i64) -> Result<(), PlanRejection> {
+    fn check(
+        &self,
+        plan: &Plan,
+        velocity_limits: &[f64],
+        now_ns: i64,
+    ) -> Result<(), PlanRejection> {
         let producer = plan.header.producer_id;
         if producer == 0 || self.retired.contains(&producer) {
             return Err(PlanRejection::RetiredProducer);

@@ -59,7 +59,11 @@ fn without_a_plan_the_tracker_commands_zero() {
     let o = run(&mut t, &state(), 0, 10, &mut out);
     assert!(o.iter().all(|o| o.safe_stop));
     assert!(out.velocity.iter().all(|v| *v == 0.0));
-    assert_eq!(t.safe_stops(), 0, "the initial hold is not a safe-stop event");
+    assert_eq!(
+        t.safe_stops(),
+        0,
+        "the initial hold is not a safe-stop event"
+    );
 }
 
 #[test]
@@ -69,7 +73,11 @@ fn tracks_a_plan_within_acceleration_limits() {
     t.offer_plan(&constant_plan(1, 0, 0.1), 0).unwrap();
     run(&mut t, &state(), 0, 200, &mut out);
     for j in 0..10 {
-        assert!((out.velocity[j] - 0.1).abs() < 1e-12, "joint {j}: {}", out.velocity[j]);
+        assert!(
+            (out.velocity[j] - 0.1).abs() < 1e-12,
+            "joint {j}: {}",
+            out.velocity[j]
+        );
     }
     // the arm's PI pushes towards the reference (qdot = 0 in this state)
     assert!(out.effort[3] > 0.0);
@@ -111,7 +119,14 @@ fn a_stale_plan_ramps_to_zero_within_the_ramp_time() {
         .collect();
     let mut stopped_at = [None; 10];
     for ms in 302..600 {
-        t.tick(TickInput { now_ns: ms * MS, state: &state(), state_fresh: true }, &mut out);
+        t.tick(
+            TickInput {
+                now_ns: ms * MS,
+                state: &state(),
+                state_fresh: true,
+            },
+            &mut out,
+        );
         for j in 0..10 {
             if stopped_at[j].is_none() && out.velocity[j].abs() < 1e-9 {
                 stopped_at[j] = Some(ms - 301);
@@ -120,9 +135,16 @@ fn a_stale_plan_ramps_to_zero_within_the_ramp_time() {
     }
     for j in 0..10 {
         let at = stopped_at[j].expect("joint stopped");
-        assert!(at <= bound_ms[j], "joint {j} stopped after {at} ms, bound {}", bound_ms[j]);
+        assert!(
+            at <= bound_ms[j],
+            "joint {j} stopped after {at} ms, bound {}",
+            bound_ms[j]
+        );
     }
-    assert!(stopped_at[3..].iter().all(|s| s.unwrap() <= 51), "arm within the 50 ms ramp");
+    assert!(
+        stopped_at[3..].iter().all(|s| s.unwrap() <= 51),
+        "arm within the 50 ms ramp"
+    );
     assert_eq!(t.safe_stops(), 1);
     assert_eq!(out.safe_stop, 1);
 }
@@ -167,7 +189,10 @@ fn a_stale_state_stops_the_robot_without_integrating() {
     }
     assert!(last.safe_stop);
     assert!(out.velocity.iter().all(|v| *v == 0.0));
-    assert!(out.effort.iter().all(|e| *e == 0.0), "arm let go, not integrating");
+    assert!(
+        out.effort.iter().all(|e| *e == 0.0),
+        "arm let go, not integrating"
+    );
 }
 
 #[test]

@@ -129,7 +129,13 @@ impl TrackerConfig {
                 format!("as many entries as tracker.kp ({})", self.kp.len()),
             ));
         }
-        check_range(file, "tracker.integral_limit", self.integral_limit, 0.0, 1e3)?;
+        check_range(
+            file,
+            "tracker.integral_limit",
+            self.integral_limit,
+            0.0,
+            1e3,
+        )?;
         check_range(
             file,
             "tracker.torque_rate_limit",
@@ -138,8 +144,20 @@ impl TrackerConfig {
             1e3,
         )?;
         check_range(file, "tracker.ramp_time_s", self.ramp_time_s, 1e-3, 5.0)?;
-        check_range(file, "tracker.plan_max_age_s", self.plan_max_age_s, 1e-3, 60.0)?;
-        check_range(file, "tracker.state_max_age_s", self.state_max_age_s, 1e-4, 1.0)?;
+        check_range(
+            file,
+            "tracker.plan_max_age_s",
+            self.plan_max_age_s,
+            1e-3,
+            60.0,
+        )?;
+        check_range(
+            file,
+            "tracker.state_max_age_s",
+            self.state_max_age_s,
+            1e-4,
+            1.0,
+        )?;
         check_range(
             file,
             "tracker.plan_time_tolerance_s",
@@ -199,8 +217,20 @@ impl Default for SimConfig {
 impl SimConfig {
     pub(crate) fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         check_range(file, "sim.dt", self.dt, 1e-5, 0.01)?;
-        check_range(file, "sim.command_timeout_s", self.command_timeout_s, 1e-3, 10.0)?;
-        check_range(file, "sim.lockstep_wait_s", self.lockstep_wait_s, 1e-4, 60.0)?;
+        check_range(
+            file,
+            "sim.command_timeout_s",
+            self.command_timeout_s,
+            1e-3,
+            10.0,
+        )?;
+        check_range(
+            file,
+            "sim.lockstep_wait_s",
+            self.lockstep_wait_s,
+            1e-4,
+            60.0,
+        )?;
         check_range(file, "sim.hold_damping", self.hold_damping, 0.0, 1e4)?;
         check_range(file, "sim.hand_friction", self.hand_friction, 0.0, 10.0)?;
         self.object.validate(file)

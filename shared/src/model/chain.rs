@@ -53,12 +53,14 @@ impl SerialChain {
         let mut rev = Vec::new();
         let mut link = tip.to_string();
         while link != root {
-            let joint = desc.joints.iter().find(|j| j.child == link).ok_or_else(|| {
-                ModelError::NotATree {
+            let joint = desc
+                .joints
+                .iter()
+                .find(|j| j.child == link)
+                .ok_or_else(|| ModelError::NotATree {
                     file: desc.source.clone(),
                     reason: format!("link '{tip}' is not below '{root}'"),
-                }
-            })?;
+                })?;
             if let JointKind::Other(kind) = joint.kind {
                 return Err(ModelError::UnsupportedJoint {
                     file: desc.source.clone(),
@@ -120,9 +122,9 @@ impl SerialChain {
     /// Pose of the tip in the root frame at `q` (length [`Self::dof`]).
     pub fn forward_kinematics(&self, q: &[f64]) -> Isometry3<f64> {
         assert_eq!(q.len(), self.dof(), "q has the wrong length for this chain");
-        self.elements
-            .iter()
-            .fold(Isometry3::identity(), |t, e| t * e.origin * Self::motion(e, q))
+        self.elements.iter().fold(Isometry3::identity(), |t, e| {
+            t * e.origin * Self::motion(e, q)
+        })
     }
 
     /// Poses of every element's child link in the root frame, written into `out` (cleared

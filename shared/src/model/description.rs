@@ -42,7 +42,8 @@ pub struct JointLimits {
     pub lower: f64,
     /// Highest position; +inf for continuous joints.
     pub upper: f64,
-    /// Largest |velocity| (rad/s or m/s), positive.
+    /// Largest |velocity| (rad/s or m/s), positive; 0 only for a continuous joint whose URDF
+    /// gives no `<limit>` (such a joint cannot be driven until a limit is configured).
     pub velocity: f64,
     /// Largest |effort| (Nm or N), non-negative.
     pub effort: f64,
@@ -281,13 +282,14 @@ impl TryFrom<(urdf_rs::Robot, PathBuf)> for RobotDescription {
         let mut joints = Vec::with_capacity(robot.joints.len());
         let mut seen_child: HashMap<String, String> = HashMap::new();
         for j in &robot.joints {
-            let bad = |field: &'static str, value: String, allowed: &'static str| ModelError::Joint {
-                file: file.clone(),
-                joint_name: j.name.clone(),
-                field,
-                value,
-                allowed,
-            };
+            let bad =
+                |field: &'static str, value: String, allowed: &'static str| ModelError::Joint {
+                    file: file.clone(),
+                    joint_name: j.name.clone(),
+                    field,
+                    value,
+                    allowed,
+                };
             for (link, role) in [(&j.parent.link, "parent"), (&j.child.link, "child")] {
                 if !link_names.contains_key(link.as_str()) {
                     return Err(ModelError::UnknownLink {
@@ -339,8 +341,7 @@ impl TryFrom<(urdf_rs::Robot, PathBuf)> for RobotDescription {
             let lim = &j.limit;
             let limits = match kind {
                 JointKind::Revolute | JointKind::Prismatic => {
-                    if !(lim.lower.is_finite() && lim.upper.is_finite() && lim.lower <= lim.upper)
-                    {
+                    if !(lim.lower.is_finite() && lim.upper.is_finite() && lim.lower <= lim.upper) {
                         return Err(bad(
                             "limit.lower/upper",
                             format!("[{}, {}]", lim.lower, lim.upper),
@@ -361,8 +362,11 @@ impl TryFrom<(urdf_rs::Robot, PathBuf)> for RobotDescription {
                     effort: lim.effort,
                 },
             };
+            // continuous joints often come without <limit>: velocity 0 then means "not given",
+            // and a controller refuses to drive such a joint (see the tracker's parameters)
+            let velocity_optional = kind == JointKind::Continuous && limits.velocity == 0.0;
             if kind.is_actuated() {
-                if !(limits.velocity.is_finite() && limits.velocity > 0.0) {
+                if !(velocity_optional || limits.velocity.is_finite() && limits.velocity > 0.0) {
                     return Err(bad(
                         "limit.velocity",
                         limits.velocity.to_string(),
@@ -403,7 +407,11 @@ impl TryFrom<(urdf_rs::Robot, PathBuf)> for RobotDescription {
 /// Resolves `package://NAME/rest` against `search_paths` (each a folder that holds package
 /// folders, as in ROS_PACKAGE_PATH), `file://` and relative paths against `base_dir`. Returns
 /// `None` when no candidate exists. Package names may contain hyphens. No ROS tool is called.
-pub fn resolve_package_uri(uri: &str, base_dir: &Path, search_paths: &[PathBuf]) -> Option<PathBuf> {
+pub fn resolve_package_uri(
+    uri: &str,
+    base_dir: &Path,
+    search_paths: &[PathBuf],
+) -> Option<PathBuf> {
     if let Some(rest) = uri.strip_prefix("package://") {
         let (package, rel) = rest.split_once('/')?;
         return search_paths

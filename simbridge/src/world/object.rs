@@ -34,14 +34,19 @@ impl ObjectSim {
                 .can_sleep(false),
         );
         let groups = InteractionGroups::new(OBJECT_GROUP, ROBOT_GROUP, InteractionTestMode::And);
-        let half = |s: [f64; 3]| Vector::new(s[0] as f32 / 2.0, s[1] as f32 / 2.0, s[2] as f32 / 2.0);
+        let half =
+            |s: [f64; 3]| Vector::new(s[0] as f32 / 2.0, s[1] as f32 / 2.0, s[2] as f32 / 2.0);
         let at = |o: [f64; 3]| Vector::new(o[0] as f32, o[1] as f32, o[2] as f32);
         let volume: f64 = cfg.panel_size.iter().product();
         let panel_collider = world.insert_collider(
-            ColliderBuilder::cuboid(half(cfg.panel_size).x, half(cfg.panel_size).y, half(cfg.panel_size).z)
-                .translation(at(cfg.panel_offset))
-                .density((cfg.panel_mass / volume) as f32)
-                .collision_groups(groups),
+            ColliderBuilder::cuboid(
+                half(cfg.panel_size).x,
+                half(cfg.panel_size).y,
+                half(cfg.panel_size).z,
+            )
+            .translation(at(cfg.panel_offset))
+            .density((cfg.panel_mass / volume) as f32)
+            .collision_groups(groups),
             Some(panel),
         );
         // The handle: a bar standing off the panel's face, held by a standoff at each end.
@@ -54,20 +59,23 @@ impl ObjectSim {
             Some(panel),
         );
         let mut colliders = vec![panel_collider, handle];
-        let face_x = cfg.panel_offset[0] - cfg.panel_size[0] / 2.0 * (cfg.handle_offset[0] - cfg.panel_offset[0]).signum();
+        let face_x = cfg.panel_offset[0]
+            - cfg.panel_size[0] / 2.0 * (cfg.handle_offset[0] - cfg.panel_offset[0]).signum();
         let gap = (cfg.handle_offset[0] - face_x).abs() as f32;
         if gap > h.x * 2.0 {
             for end in [-1.0f32, 1.0] {
                 let mut c = at(cfg.handle_offset);
                 c.x = ((cfg.handle_offset[0] + face_x) / 2.0) as f32;
                 c.z += end * (h.z - 0.01).max(0.0);
-                colliders.push(world.insert_collider(
-                    ColliderBuilder::cuboid(gap / 2.0, h.y, 0.01)
-                        .translation(c)
-                        .density(0.0)
-                        .collision_groups(groups),
-                    Some(panel),
-                ));
+                colliders.push(
+                    world.insert_collider(
+                        ColliderBuilder::cuboid(gap / 2.0, h.y, 0.01)
+                            .translation(c)
+                            .density(0.0)
+                            .collision_groups(groups),
+                        Some(panel),
+                    ),
+                );
             }
         }
         let axis = nalgebra::Vector3::from(cfg.joint_axis);
@@ -100,7 +108,10 @@ impl ObjectSim {
 
     /// Object configuration and velocity.
     pub fn read(&self, world: &PhysicsWorld) -> (f64, f64) {
-        let (mb, link_id) = world.multibody_joints.get(self.joint).expect("object multibody");
+        let (mb, link_id) = world
+            .multibody_joints
+            .get(self.joint)
+            .expect("object multibody");
         let link = mb.link(link_id).expect("object link");
         let c = link.joint().coords();
         let q = match self.config.kind {

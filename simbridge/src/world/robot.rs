@@ -1,5 +1,7 @@
 use super::convert::{pose, vector, x_to};
-use pathwise_shared::model::{CollisionShape, JointKind, JointLimits, RobotDescription, SerialChain};
+use pathwise_shared::model::{
+    CollisionShape, JointKind, JointLimits, RobotDescription, SerialChain,
+};
 use rapier3d::prelude::*;
 
 /// Collision group of the robot's colliders.
@@ -81,9 +83,11 @@ impl RobotSim {
             below_hand |= e.child == hand_link;
             for (origin, shape) in &spec.collisions {
                 let builder = match shape {
-                    CollisionShape::Box { size } => {
-                        ColliderBuilder::cuboid(size.x as f32 / 2.0, size.y as f32 / 2.0, size.z as f32 / 2.0)
-                    }
+                    CollisionShape::Box { size } => ColliderBuilder::cuboid(
+                        size.x as f32 / 2.0,
+                        size.y as f32 / 2.0,
+                        size.z as f32 / 2.0,
+                    ),
                     CollisionShape::Capsule { radius, length } => {
                         ColliderBuilder::capsule_z(*length as f32 / 2.0, *radius as f32)
                     }
@@ -102,7 +106,9 @@ impl RobotSim {
                         InteractionTestMode::And,
                     ));
                 if below_hand {
-                    c = c.friction(hand_friction).friction_combine_rule(CoefficientCombineRule::Min);
+                    c = c
+                        .friction(hand_friction)
+                        .friction_combine_rule(CoefficientCombineRule::Min);
                 }
                 let h = world.insert_collider(c, Some(body));
                 colliders.push(h);
@@ -166,7 +172,13 @@ impl RobotSim {
         robot
     }
 
-    fn finish(&mut self, world: &mut PhysicsWorld, desc: &RobotDescription, chain: &SerialChain, q0: &[f64]) {
+    fn finish(
+        &mut self,
+        world: &mut PhysicsWorld,
+        desc: &RobotDescription,
+        chain: &SerialChain,
+        q0: &[f64],
+    ) {
         let (mb, _) = world
             .multibody_joints
             .get_mut(self.first_joint)
@@ -202,7 +214,10 @@ impl RobotSim {
 
     /// Joint positions and velocities in q order.
     pub fn read(&self, world: &PhysicsWorld, q: &mut [f64], qdot: &mut [f64]) {
-        let (mb, _) = world.multibody_joints.get(self.first_joint).expect("multibody");
+        let (mb, _) = world
+            .multibody_joints
+            .get(self.first_joint)
+            .expect("multibody");
         for (i, j) in self.joints.iter().enumerate() {
             let link = mb.link(j.link_id).expect("link");
             let coords = link.joint().coords();
@@ -227,7 +242,11 @@ impl RobotSim {
             if j.velocity_commanded {
                 let v = j.limits.clamp_velocity(velocity[i]) as f32;
                 let (mb, _) = world.multibody_joints.get_mut(self.first_joint).unwrap();
-                let axis = if j.revolute { JointAxis::AngX } else { JointAxis::LinX };
+                let axis = if j.revolute {
+                    JointAxis::AngX
+                } else {
+                    JointAxis::LinX
+                };
                 mb.link_mut(j.link_id)
                     .unwrap()
                     .joint

@@ -55,7 +55,10 @@ impl SimWorld {
             .elements
             .iter()
             .rev()
-            .find(|e| desc.link(&e.child).is_some_and(|l| !l.collisions.is_empty()))
+            .find(|e| {
+                desc.link(&e.child)
+                    .is_some_and(|l| !l.collisions.is_empty())
+            })
             .map(|e| e.child.clone())
             .unwrap_or_else(|| chain.tip.clone());
         let robot = RobotSim::build(
@@ -86,8 +89,16 @@ impl SimWorld {
     /// One physics step with the given per-joint velocity and effort commands.
     pub fn step(&mut self, velocity: &[f64], effort: &[f64]) {
         self.robot.apply(&mut self.physics, velocity, effort);
-        for (e, (j, f)) in self.effort.iter_mut().zip(self.robot.joints.iter().zip(effort)) {
-            *e = if j.velocity_commanded { 0.0 } else { j.limits.clamp_effort(*f) };
+        for (e, (j, f)) in self
+            .effort
+            .iter_mut()
+            .zip(self.robot.joints.iter().zip(effort))
+        {
+            *e = if j.velocity_commanded {
+                0.0
+            } else {
+                j.limits.clamp_effort(*f)
+            };
         }
         self.physics.step();
     }

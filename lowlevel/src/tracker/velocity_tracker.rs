@@ -92,6 +92,16 @@ impl TrackerParams {
                 velocity_sanity_factor: 4.0,
             },
         };
+        for (name, lim) in chain.joint_names.iter().zip(&chain.limits) {
+            if lim.velocity <= 0.0 {
+                return Err(ConfigError::invalid(
+                    file,
+                    "robot.urdf",
+                    format!("joint '{name}' has no velocity limit"),
+                    "every driven joint needs <limit velocity=\"...\"> in the URDF",
+                ));
+            }
+        }
         let mut k = 0;
         for (j, name) in chain.joint_names.iter().enumerate() {
             p.limits[j] = chain.limits[j];
@@ -239,7 +249,8 @@ impl Tracker {
             for j in 0..n {
                 // acceleration-limited reference, then velocity and position-limit clamps
                 let target = slew(self.u_ref[j], self.scratch[j], p.accel[j] * p.dt);
-                self.u_ref[j] = clamp_velocity_to_position_limits(target, q[j], &p.limits[j], p.accel[j]);
+                self.u_ref[j] =
+                    clamp_velocity_to_position_limits(target, q[j], &p.limits[j], p.accel[j]);
             }
         } else {
             if !self.stopping {
@@ -272,7 +283,11 @@ impl Tracker {
             out.effort[j] = if p.torque_joint[j] {
                 let tau = if input.state_fresh {
                     let e = v - qdot[j];
-                    let i_max = if p.ki[j] > 0.0 { p.integral_limit / p.ki[j] } else { 0.0 };
+                    let i_max = if p.ki[j] > 0.0 {
+                        p.integral_limit / p.ki[j]
+                    } else {
+                        0.0
+                    };
                     self.integral[j] = (self.integral[j] + e * p.dt).clamp(-i_max, i_max);
                     p.kp[j] * e + p.ki[j] * self.integral[j]
                 } else {

@@ -1,0 +1,69 @@
+//! # pathwise (launcher)
+//!
+//! The `pathwise` command: runs the stack as separate OS processes (each role is this same
+//! binary with a hidden role subcommand, so `cargo run` builds everything at once), writes run
+//! reports, publishes scripted plans, inspects robot descriptions, benchmarks.
+
+pub mod bench;
+pub mod cli;
+pub mod faults;
+pub mod inspect;
+pub mod plan_tool;
+pub mod report;
+pub mod sim_track;
+pub mod stack;
+pub mod supervisor;
+
+use clap::Parser;
+use cli::{Cli, Commands, PlanCommand, RobotCommand, SimCommand};
+
+/// The whole command line: parses `std::env::args`, runs, exits with the command's code.
+pub fn main_entry() -> ! {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let code = match &cli.command {
+        Commands::Simbridge(a) => match pathwise_simbridge::bridge::run(a) {
+            Ok(_) => 0,
+            Err(e) => {
+                eprintln!("simbridge: error: {e}");
+                e.exit_code()
+            }
+        },
+        Commands::Lowlevel(a) => match pathwise_lowlevel::runner::run(a) {
+            Ok(_) => 0,
+            Err(e) => {
+                eprintln!("lowlevel: error: {e}");
+                e.exit_code()
+            }
+        },
+        Commands::Plan(PlanCommand::Publish(a)) => match plan_tool::run(a) {
+            Ok(_) => 0,
+            Err(e) => {
+                eprintln!("plan publish: error: {e}");
+                2
+            }
+        },
+        Commands::Robot(RobotCommand::Inspect(a)) => match inspect::run(a) {
+            Ok(()) => 0,
+            Err(e) => {
+                eprintln!("robot inspect: error: {e}");
+                2
+            }
+        },
+        Commands::Sim(SimCommand::Track(a)) => exit_of(sim_track::run(a)),
+        Commands::Bench(b) => exit_of(bench::run(b)),
+    };
+    std::process::exit(code);
+}
+
+fn exit_of(r: Result<i32, String>) -> i32 {
+    r.unwrap_or_else(|e| {
+        eprintln!("pathwise: error: {e}");
+        2
+    })
+}

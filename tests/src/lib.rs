@@ -1,0 +1,97 @@
+//! Helpers for the multi-process tests: the launcher binary, a service prefix and folder per
+//! test (so tests run in parallel), commands with a wall-clock limit.
+
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// A [`TestEnv`] for the calling test, running the launcher binary under test (the
+/// `pathwise` code, built fresh by cargo in this package for every test run).
+#[macro_export]
+macro_rules! test_env {
+    ($name:expr) => {
+        $crate::TestEnv::new($name, env!("CARGO_BIN_EXE_pathwise-under-test"))
+    };
+}
+
+/// A unique service prefix and scratch folder for one test.
+pub struct TestEnv {
+    /// Service prefix.
+    pub prefix: String,
+    /// Scratch folder.
+    pub dir: PathBuf,
+    bin: PathBuf,
+}
+
+impl TestEnv {
+    /// A fresh environment named after the test, running `bin` (use [`test_env!`]).
+    pub fn new(name: &str, bin: &str) -> Self {
+        let stamp = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap()
+            .as_nanos()
+            % 1_000_000_000;
+        let prefix = format!("pathwise-test-{name}-{}-{stamp}", std::process::id());
+        let dir = std::env::temp_dir().join(&prefix);
+        std::fs::create_dir_all(&dir).unwrap();
+        Self {
+            prefix,
+            dir,
+            bin: PathBuf::from(bin),
+        }
+    }
+
+    /// `pathwise <args>` with this test's prefix in the environment.
+    pub fn command(&self, args: &[&str]) -> Command {
+        let mut c = Command::new(&self.bin);
+        c.args(args)
+            .env("PATHWISE_PREFIX", &self.prefix)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped());
+        c
+    }
+
+    /// Runs `pathwise <args>` to completion within `limit`, killing it past that.
+    pub fn run(&self, args: &[&str], limit: Duration) -> Output {
+        let mut child = self.command(args).spawn().expect("spawn pathwise");
+        let start = Instant::now();
+        loop {
+            if child.try_wait().expect("wait").is_some() {
+                return child.wait_with_output().expect("output");
+            }
+            if start.elapsed() > limit {
+                let _ = child.kill();
+                let out = child.wait_with_output().expect("output");
+                panic!(
+                    "pathwise {args:?} did not finish within {limit:?}\nstderr:\n{}",
+                    String::from_utf8_lossy(&out.stderr)
+                );
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// Path of a file in the scratch folder.
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.dir.join(name)
+    }
+
+    /// Reads a JSON report.
+    pub fn report(&self, name: &str) -> serde_json::Value {
+        let p = self.path(name);
+        let text = std::fs::read_to_string(&p)
+            .unwrap_or_else(|e| panic!("cannot read report {}: {e}", p.display()));
+        serde_json::from_str(&text).expect("report is JSON")
+    }
+}
+
+/// `value[key]` as f64, panicking with the key's name.
+pub fn f(v: &serde_json::Value, path: &str) -> f64 {
+    let mut cur = v;
+    for k in path.split('.') {
+        cur = &cur[k];
+    }
+    cur.as_f64()
+        .unwrap_or_else(|| panic!("report has no number at {path}: {cur}"))
+}
