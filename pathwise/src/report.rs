@@ -53,6 +53,7 @@ pub fn build(
         },
         "ipc": {
             "state_to_lowlevel_us": {"p50": t.state_to_lowlevel_us.p50, "p99": t.state_to_lowlevel_us.p99},
+            "leftover_services": o.leftover_services,
         },
         "processes": o.roles.iter().map(|(name, pid, code, restarts, killed)| json!({
             "name": name, "pid": pid, "exit_code": code, "restarts": restarts,

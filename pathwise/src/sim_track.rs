@@ -189,6 +189,7 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         && safe
         && outcome.unexpected_exits.is_empty()
         && !outcome.timed_out
+        && outcome.leftover_services.is_empty()
         && outcome.tracker.is_some();
     let report = crate::report::build(
         "sim track",

@@ -69,6 +69,8 @@ pub struct StackOutcome {
     pub wall_seconds: f64,
     /// Hit the wall-clock limit.
     pub timed_out: bool,
+    /// Services of this run's prefix still present after shutdown (leaked shared memory).
+    pub leftover_services: Vec<String>,
 }
 
 fn common_args(role: &str, o: &StackOptions) -> Vec<String> {
@@ -230,8 +232,14 @@ pub fn run_stack(
     for r in roles.iter_mut().rev() {
         r.stop(Duration::from_secs(3));
     }
+    drop((state_sub, plan_sub, cmd_sub, stats_sub, node));
+    let leftover_services = ipc::services_under(&format!("{}/", o.prefix));
+    if !leftover_services.is_empty() {
+        tracing::warn!("services left behind after shutdown: {leftover_services:?}");
+    }
     let read = |p: &Path| std::fs::read_to_string(p).ok();
     Ok(StackOutcome {
+        leftover_services,
         sim_seconds: t_s,
         roles: roles
             .iter()

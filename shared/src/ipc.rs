@@ -155,3 +155,17 @@ pub fn new_producer_id() -> u64 {
     x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     (x ^ (x >> 31)).max(1)
 }
+
+/// Names of the services that still exist under `prefix` (after a clean shutdown: none).
+pub fn services_under(prefix: &str) -> Vec<String> {
+    use iceoryx2::service::Service as _;
+    let mut out = Vec::new();
+    let _ = Ipc::list(Config::global_config(), |details| {
+        let name = details.static_details.name().as_str().to_string();
+        if name.starts_with(prefix) {
+            out.push(name);
+        }
+        CallbackProgression::Continue
+    });
+    out
+}

@@ -70,6 +70,9 @@ fn joints_track_a_scripted_plan_and_come_to_rest_when_it_dies() {
     assert_eq!(f(&r, "simbridge.max_position_limit_violation"), 0.0);
     assert_eq!(f(&r, "lowlevel.rejected_plans"), 0.0);
 
+    // no shared memory left behind by the run's processes
+    assert_eq!(r["ipc"]["leftover_services"], serde_json::json!([]));
+
     // processes: bridge and tracker stopped cleanly, the plan tool was killed by the fault
     for p in r["processes"].as_array().unwrap() {
         match p["name"].as_str().unwrap() {
