@@ -1,0 +1,11 @@
+//! # pathwise-controller
+//!
+//! The stochastic planner of the paper (sections III-IV): [`mppi`] is the solver, generic over
+//! a [`model::Dynamics`] and a [`model::Cost`]; [`costs`] holds the paper's cost terms
+//! (eq. 25-29) as units; [`kinematic`] the mobile manipulator of the target-reaching task
+//! (eq. 34).
+
+pub mod costs;
+pub mod kinematic;
+pub mod model;
+pub mod mppi;

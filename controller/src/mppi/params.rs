@@ -1,0 +1,174 @@
+//! Solver parameters: TOML, with the paper's reference defaults (DESIGN.md section 4).
+
+use pathwise_shared::config::ConfigError;
+use pathwise_shared::MAX_KNOTS;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Invalid parameters (the shared configuration error: file, key, value, allowed range).
+pub type ParamsError = ConfigError;
+
+/// `[planner]`: the MPPI solver. Per-input vectors are in input order; the defaults are the
+/// paper's door-task reference values for the 10-DOF RoyalPanda (base x, y, yaw, then the arm).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MppiParams {
+    /// Sampled rollouts per iteration, K. Default 20.
+    pub rollouts: usize,
+    /// Horizon (s). Default 1.0.
+    pub horizon_s: f64,
+    /// Rollout time step (s). Default 0.015 (67 steps).
+    pub dt: f64,
+    /// Adaptive-temperature sharpness h (eq. 33). Default 10.
+    pub h: f64,
+    /// Share of the best previous rollouts kept and re-evaluated (warm start). Default 0.3.
+    pub cached_fraction: f64,
+    /// Momentum step size alpha (eq. 32); 1 with beta 0 is plain MPPI. Default 0.1.
+    pub alpha: f64,
+    /// Momentum decay beta (eq. 31). Default 0.8 (the paper's hardware value).
+    pub beta: f64,
+    /// Weight of the input term of the modified cumulative cost (eq. 22), relative to the
+    /// task cost; 0 switches it off. Default 0.
+    pub input_cost_weight: f64,
+    /// Noise variance per input (Sigma's diagonal). Default base 0.05, arm 0.25.
+    pub sigma: Vec<f64>,
+    /// Lower input bound per input. Default base -0.2 m/s (rad/s), arm -1.0 rad/s.
+    pub input_min: Vec<f64>,
+    /// Upper input bound per input. Default base 0.2, arm 1.0.
+    pub input_max: Vec<f64>,
+    /// Savitzky-Golay window per input (samples). Default base 50, arm 10.
+    pub filter_window: Vec<usize>,
+    /// Savitzky-Golay polynomial order per input. Default base 3, arm 1.
+    pub filter_order: Vec<usize>,
+    /// Rollout threads. Default 2.
+    pub threads: usize,
+    /// Pin rollout threads to cores where permitted. Default true.
+    pub pin_threads: bool,
+    /// Noise seed: the same seed and inputs give the same plan whatever the thread count.
+    /// Default 1.
+    pub seed: u64,
+}
+
+impl Default for MppiParams {
+    fn default() -> Self {
+        let base_arm = |b: f64, a: f64| {
+            let mut v = vec![b; 3];
+            v.extend([a; 7]);
+            v
+        };
+        let mut window = vec![50; 3];
+        window.extend([10; 7]);
+        let mut order = vec![3; 3];
+        order.extend([1; 7]);
+        Self {
+            rollouts: 20,
+            horizon_s: 1.0,
+            dt: 0.015,
+            h: 10.0,
+            cached_fraction: 0.3,
+            alpha: 0.1,
+            beta: 0.8,
+            input_cost_weight: 0.0,
+            sigma: base_arm(0.05, 0.25),
+            input_min: base_arm(-0.2, -1.0),
+            input_max: base_arm(0.2, 1.0),
+            filter_window: window,
+            filter_order: order,
+            threads: 2,
+            pin_threads: true,
+            seed: 1,
+        }
+    }
+}
+
+impl MppiParams {
+    /// Horizon in steps, N = round(horizon / dt).
+    pub fn steps(&self) -> usize {
+        (self.horizon_s / self.dt).round() as usize
+    }
+
+    /// Checks every value, and the per-input vectors against `nu` inputs.
+    pub fn validate(&self, file: &Path, nu: usize) -> Result<(), ParamsError> {
+        let bad = |key: &str, v: &dyn std::fmt::Debug, allowed: String| {
+            Err(ConfigError::invalid(
+                file,
+                format!("planner.{key}"),
+                v,
+                allowed,
+            ))
+        };
+        if self.rollouts < 1 || self.rollouts > 100_000 {
+            return bad("rollouts", &self.rollouts, "1 ..= 100000".into());
+        }
+        if !(self.dt > 0.0 && self.dt <= 1.0) {
+            return bad("dt", &self.dt, "0 < dt <= 1".into());
+        }
+        let n = self.steps();
+        if !(self.horizon_s > 0.0) || n < 2 || n > MAX_KNOTS {
+            return bad(
+                "horizon_s",
+                &self.horizon_s,
+                format!("a horizon of 2 ..= {MAX_KNOTS} steps of dt = {} s", self.dt),
+            );
+        }
+        if !(self.h > 0.0 && self.h.is_finite()) {
+            return bad("h", &self.h, "> 0".into());
+        }
+        if !(0.0..1.0).contains(&self.cached_fraction) {
+            return bad("cached_fraction", &self.cached_fraction, "0 ..< 1".into());
+        }
+        if !(self.alpha > 0.0 && self.alpha <= 1.0) {
+            return bad("alpha", &self.alpha, "0 < alpha <= 1".into());
+        }
+        if !(0.0..1.0).contains(&self.beta) {
+            return bad("beta", &self.beta, "0 ..< 1".into());
+        }
+        if !(self.input_cost_weight >= 0.0 && self.input_cost_weight.is_finite()) {
+            return bad("input_cost_weight", &self.input_cost_weight, ">= 0".into());
+        }
+        if self.threads < 1 || self.threads > 256 {
+            return bad("threads", &self.threads, "1 ..= 256".into());
+        }
+        for (key, len) in [
+            ("sigma", self.sigma.len()),
+            ("input_min", self.input_min.len()),
+            ("input_max", self.input_max.len()),
+            ("filter_window", self.filter_window.len()),
+            ("filter_order", self.filter_order.len()),
+        ] {
+            if len != nu {
+                return bad(key, &len, format!("one entry per input ({nu})"));
+            }
+        }
+        for i in 0..nu {
+            let s = self.sigma[i];
+            if !(s >= 0.0 && s.is_finite()) {
+                return bad(&format!("sigma[{i}]"), &s, "a variance >= 0".into());
+            }
+            let (lo, hi) = (self.input_min[i], self.input_max[i]);
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return bad(
+                    &format!("input_min[{i}]/input_max[{i}]"),
+                    &(lo, hi),
+                    "finite bounds with min <= max".into(),
+                );
+            }
+            let (w, o) = (self.filter_window[i], self.filter_order[i]);
+            if w > n {
+                return bad(
+                    &format!("filter_window[{i}]"),
+                    &w,
+                    format!("at most the horizon ({n} steps)"),
+                );
+            }
+            if w != 0 && w <= o {
+                return bad(
+                    &format!("filter_order[{i}]"),
+                    &o,
+                    format!("less than the window ({w}); window 0 disables the filter"),
+                );
+            }
+        }
+        Ok(())
+    }
+}

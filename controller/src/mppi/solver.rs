@@ -1,0 +1,438 @@
+//! One MPPI iteration (DESIGN.md section 4): shift, sample (cached, noise-free, Gaussian),
+//! roll out in parallel, weigh with adaptive temperature, momentum update, smooth.
+
+use super::{
+    adaptive_weights, momentum_update, shift_sequence, MppiParams, RolloutNoise, SavitzkyGolay,
+};
+use crate::model::{Cost, Dynamics};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Time spent in each stage of the last iteration (us), as rapier's `Counters`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageTimes {
+    /// Warm start: shifting the sequences, history update.
+    pub shift_us: f64,
+    /// Sampling and rollouts (parallel).
+    pub rollout_us: f64,
+    /// Modified costs and weights.
+    pub weights_us: f64,
+    /// Momentum update, projection, cache selection.
+    pub update_us: f64,
+    /// Savitzky-Golay filter.
+    pub filter_us: f64,
+}
+
+/// What the last iteration found.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct IterationStats {
+    /// Iterations so far.
+    pub iteration: u64,
+    /// Lowest rollout cost.
+    pub cost_min: f64,
+    /// Mean rollout cost.
+    pub cost_mean: f64,
+    /// Cost of the noise-free rollout of the previous solution.
+    pub cost_nominal: f64,
+    /// Stage times.
+    pub times: StageTimes,
+    /// Rollout steps simulated.
+    pub rollout_steps: u64,
+}
+
+struct Worker<D: Dynamics> {
+    model: D,
+    x: Option<D::State>,
+}
+
+/// The solver, generic over the dynamics (one instance per worker) and, per call, the cost.
+/// Every buffer is allocated at construction; an iteration allocates nothing.
+pub struct Mppi<D: Dynamics> {
+    p: MppiParams,
+    nu: usize,
+    n: usize,
+    k: usize,
+    n_cached: usize,
+    pool: std::sync::Arc<rayon::ThreadPool>,
+    workers: Vec<Worker<D>>,
+    u: Vec<f64>,
+    z: Vec<f64>,
+    v: Vec<f64>,
+    eps: Vec<f64>,
+    costs: Vec<f64>,
+    modified: Vec<f64>,
+    weights: Vec<f64>,
+    order: Vec<usize>,
+    cache: Vec<f64>,
+    cache_valid: usize,
+    history: Vec<f64>,
+    history_len: usize,
+    history_t: Option<f64>,
+    filters: Vec<Option<SavitzkyGolay>>,
+    filtered: Vec<f64>,
+    std: Vec<f64>,
+    inv_sigma: Vec<f64>,
+    last_t0: Option<f64>,
+    stats: IterationStats,
+}
+
+impl<D: Dynamics> Mppi<D> {
+    /// A solver with `params` (validated by the caller) and one model per thread from `make`.
+    pub fn new(params: MppiParams, mut make: impl FnMut() -> D) -> Self {
+        let workers: Vec<Worker<D>> = (0..params.threads)
+            .map(|_| Worker {
+                model: make(),
+                x: None,
+            })
+            .collect();
+        let nu = workers[0].model.input_dim();
+        let n = params.steps();
+        let k = params.rollouts;
+        let n_cached =
+            ((k as f64 * params.cached_fraction).floor() as usize).min(k.saturating_sub(1));
+        let pin = params.pin_threads;
+        let cores = core_affinity::get_core_ids().unwrap_or_default();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(params.threads)
+            .thread_name(|i| format!("mppi-{i}"))
+            .start_handler(move |i| {
+                if pin && !cores.is_empty() {
+                    let _ = core_affinity::set_for_current(cores[i % cores.len()]);
+                }
+            })
+            .build()
+            .map(std::sync::Arc::new)
+            .expect("rollout thread pool");
+        let filters: Vec<Option<SavitzkyGolay>> = (0..nu)
+            .map(|i| {
+                let w = params.filter_window[i];
+                (w > 1).then(|| SavitzkyGolay::new(w, params.filter_order[i], n))
+            })
+            .collect();
+        let history_len = filters
+            .iter()
+            .flatten()
+            .map(SavitzkyGolay::history_len)
+            .max()
+            .unwrap_or(0)
+            .max(1);
+        let std = params.sigma.iter().map(|s| s.sqrt()).collect();
+        let inv_sigma = params
+            .sigma
+            .iter()
+            .map(|s| if *s > 0.0 { 1.0 / s } else { 0.0 })
+            .collect();
+        let mut u = vec![0.0; n * nu];
+        for (i, x) in u.iter_mut().enumerate() {
+            let d = i % nu;
+            *x = 0f64.clamp(params.input_min[d], params.input_max[d]);
+        }
+        Self {
+            nu,
+            n,
+            k,
+            n_cached,
+            pool,
+            workers,
+            z: vec![0.0; n * nu],
+            v: vec![0.0; k * n * nu],
+            eps: vec![0.0; k * n * nu],
+            costs: vec![0.0; k],
+            modified: vec![0.0; k],
+            weights: vec![0.0; k],
+            order: (0..k).collect(),
+            cache: vec![0.0; n_cached.max(1) * n * nu],
+            cache_valid: 0,
+            history: vec![0.0; history_len * nu],
+            history_len,
+            history_t: None,
+            filters,
+            filtered: u.clone(),
+            u,
+            std,
+            inv_sigma,
+            last_t0: None,
+            stats: IterationStats::default(),
+            p: params,
+        }
+    }
+
+    /// Runs `f` on one of the solver's own threads, so that iterations called from it fork
+    /// their rollouts without any allocation (the real-time way to drive the solver).
+    pub fn with_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R
+    where
+        Self: Send,
+    {
+        let pool = std::sync::Arc::clone(&self.pool);
+        pool.install(|| f(self))
+    }
+
+    /// Inputs.
+    pub fn input_dim(&self) -> usize {
+        self.nu
+    }
+
+    /// Horizon steps.
+    pub fn steps(&self) -> usize {
+        self.n
+    }
+
+    /// Parameters.
+    pub fn params(&self) -> &MppiParams {
+        &self.p
+    }
+
+    /// The current optimal (filtered) sequence: N knots of `input_dim` values, knot i for time
+    /// t0 + i dt of the last iteration.
+    pub fn solution(&self) -> &[f64] {
+        &self.filtered
+    }
+
+    /// Statistics of the last iteration.
+    pub fn stats(&self) -> &IterationStats {
+        &self.stats
+    }
+
+    /// Forgets the solution (e.g. when the task changes): zero inputs, no momentum, no cache.
+    pub fn reset(&mut self) {
+        for (i, x) in self.u.iter_mut().enumerate() {
+            let d = i % self.nu;
+            *x = 0f64.clamp(self.p.input_min[d], self.p.input_max[d]);
+        }
+        self.filtered.copy_from_slice(&self.u);
+        self.z.fill(0.0);
+        self.cache_valid = 0;
+    }
+
+    /// Moves the solution, momentum and cache to `t0`, first recording into the history the
+    /// part of the published solution that was executed since the last iteration.
+    fn warm_start(&mut self, t0: f64) {
+        let (nu, dt) = (self.nu, self.p.dt);
+        let Some(last) = self.last_t0 else {
+            self.history_t = Some(t0 - dt);
+            for h in 0..self.history_len {
+                self.history[h * nu..(h + 1) * nu].copy_from_slice(&self.filtered[..nu]);
+            }
+            return;
+        };
+        let elapsed = t0 - last;
+        // history: the applied inputs at dt spacing up to (excluding) t0, newest first
+        let mut ht = self.history_t.unwrap_or(last - dt);
+        while ht + dt < t0 - 1e-9 {
+            ht += dt;
+            let pos = ((ht - last) / dt).max(0.0);
+            let a = (pos.floor() as usize).min(self.n - 1);
+            let b = (a + 1).min(self.n - 1);
+            let f = if a == b { 0.0 } else { pos - a as f64 };
+            self.history.copy_within(0..(self.history_len - 1) * nu, nu);
+            for d in 0..nu {
+                let (va, vb) = (self.filtered[a * nu + d], self.filtered[b * nu + d]);
+                self.history[d] = va + f * (vb - va);
+            }
+        }
+        self.history_t = Some(ht);
+        shift_sequence(&mut self.u, nu, dt, elapsed);
+        shift_sequence(&mut self.z, nu, dt, elapsed);
+        let len = self.n * nu;
+        for c in 0..self.cache_valid {
+            shift_sequence(&mut self.cache[c * len..(c + 1) * len], nu, dt, elapsed);
+        }
+    }
+
+    /// One iteration from state `x0` at time `t0` (s) under `cost`. Returns the statistics;
+    /// the new solution is [`Self::solution`].
+    pub fn iterate<C: Cost<D::State>>(
+        &mut self,
+        x0: &D::State,
+        t0: f64,
+        cost: &C,
+    ) -> IterationStats {
+        let t_start = Instant::now();
+        self.warm_start(t0);
+        self.last_t0 = Some(t0);
+        let t_shift = Instant::now();
+        let (nu, n, k) = (self.nu, self.n, self.k);
+        let len = n * nu;
+        let iteration = self.stats.iteration;
+        let chunk = k.div_ceil(self.workers.len());
+        {
+            let u = &self.u;
+            let cache = &self.cache;
+            let cache_valid = self.cache_valid;
+            let (std, lo, hi) = (&self.std, &self.p.input_min, &self.p.input_max);
+            let (seed, dt) = (self.p.seed, self.p.dt);
+            let v = &mut self.v;
+            let eps = &mut self.eps;
+            let costs = &mut self.costs;
+            let workers = &mut self.workers;
+            let mut body = || {
+                workers
+                    .par_iter_mut()
+                    .zip(v.par_chunks_mut(chunk * len))
+                    .zip(eps.par_chunks_mut(chunk * len))
+                    .zip(costs.par_chunks_mut(chunk))
+                    .enumerate()
+                    .for_each(|(c, (((w, v), eps), costs))| {
+                        for (kk, j) in costs.iter_mut().enumerate() {
+                            let r = c * chunk + kk;
+                            let vr = &mut v[kk * len..(kk + 1) * len];
+                            let er = &mut eps[kk * len..(kk + 1) * len];
+                            // 0: noise-free; 1..=cached: the best of last time; then sampled
+                            if r == 0 {
+                                vr.copy_from_slice(u);
+                            } else if r <= cache_valid {
+                                vr.copy_from_slice(&cache[(r - 1) * len..r * len]);
+                            } else {
+                                let mut noise = RolloutNoise::new(seed, iteration, r as u64);
+                                for (i, x) in vr.iter_mut().enumerate() {
+                                    let d = i % nu;
+                                    // sample, then project onto the input bounds
+                                    *x = (u[i] + std[d] * noise.normal()).clamp(lo[d], hi[d]);
+                                }
+                            }
+                            for i in 0..len {
+                                er[i] = vr[i] - u[i];
+                            }
+                            match &mut w.x {
+                                Some(x) => x.clone_from(x0),
+                                None => w.x = Some(x0.clone()),
+                            }
+                            let x = w.x.as_mut().expect("state slot");
+                            let mut total = 0.0;
+                            for i in 0..n {
+                                let ui = &vr[i * nu..(i + 1) * nu];
+                                w.model.step(x, ui, dt);
+                                total += cost.stage(x, ui, i);
+                            }
+                            *j = total + cost.terminal(x);
+                        }
+                    });
+            };
+            // inside the pool (see `with_pool`) the rollouts fork on the local deques, which
+            // never allocate once warm; from outside, `install` goes through rayon's global
+            // injector, which allocates a block every 63 jobs
+            if self.pool.current_thread_index().is_some() {
+                body();
+            } else {
+                self.pool.install(body);
+            }
+        }
+        let t_roll = Instant::now();
+        // modified cumulative cost (eq. 22): J + w sum_i u_i^T Sigma^-1 (u_i - eps_i)
+        let gamma = self.p.input_cost_weight;
+        for r in 0..k {
+            let mut extra = 0.0;
+            if gamma > 0.0 {
+                let e = &self.eps[r * len..(r + 1) * len];
+                for i in 0..len {
+                    let d = i % nu;
+                    extra += self.u[i] * self.inv_sigma[d] * (self.u[i] - e[i]);
+                }
+            }
+            self.modified[r] = self.costs[r] + gamma * extra;
+        }
+        adaptive_weights(&self.modified, self.p.h, &mut self.weights);
+        let t_weights = Instant::now();
+        momentum_update(
+            &mut self.u,
+            &mut self.z,
+            &self.eps,
+            &self.weights,
+            self.p.alpha,
+            self.p.beta,
+        );
+        for (i, x) in self.u.iter_mut().enumerate() {
+            let d = i % nu;
+            *x = x.clamp(self.p.input_min[d], self.p.input_max[d]);
+        }
+        // keep the best rollouts for the next iteration's warm start
+        if self.n_cached > 0 {
+            let modified = &self.modified;
+            self.order
+                .sort_unstable_by(|a, b| modified[*a].total_cmp(&modified[*b]).then(a.cmp(b)));
+            for (c, &r) in self.order[..self.n_cached].iter().enumerate() {
+                self.cache[c * len..(c + 1) * len].copy_from_slice(&self.v[r * len..(r + 1) * len]);
+            }
+            self.cache_valid = self.n_cached;
+            for (i, o) in self.order.iter_mut().enumerate() {
+                *o = i;
+            }
+        }
+        let t_update = Instant::now();
+        self.smooth();
+        let t_filter = Instant::now();
+        let finite = self.costs.iter().filter(|c| c.is_finite());
+        let (mut sum, mut cnt, mut min) = (0.0, 0usize, f64::INFINITY);
+        for c in finite {
+            sum += c;
+            cnt += 1;
+            min = min.min(*c);
+        }
+        let us = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e6;
+        self.stats = IterationStats {
+            iteration: iteration + 1,
+            cost_min: min,
+            cost_mean: if cnt > 0 { sum / cnt as f64 } else { f64::NAN },
+            cost_nominal: self.costs[0],
+            times: StageTimes {
+                shift_us: us(t_start, t_shift),
+                rollout_us: us(t_shift, t_roll),
+                weights_us: us(t_roll, t_weights),
+                update_us: us(t_weights, t_update),
+                filter_us: us(t_update, t_filter),
+            },
+            rollout_steps: (k * n) as u64,
+        };
+        self.stats
+    }
+
+    /// Savitzky-Golay per input over [applied history | nominal]; the nominal becomes the
+    /// filtered sequence (so the next warm start is the smooth one that is executed).
+    fn smooth(&mut self) {
+        let nu = self.nu;
+        for d in 0..nu {
+            match &self.filters[d] {
+                Some(f) => {
+                    let (u, hist, out) = (&self.u, &self.history, &mut self.filtered);
+                    let hl = self.history_len;
+                    f.apply(
+                        |i| u[i * nu + d],
+                        |m| hist[(m.min(hl) - 1) * nu + d],
+                        &mut |i, val| out[i * nu + d] = val,
+                    );
+                }
+                None => {
+                    for i in 0..self.n {
+                        self.filtered[i * nu + d] = self.u[i * nu + d];
+                    }
+                }
+            }
+        }
+        for (i, x) in self.filtered.iter_mut().enumerate() {
+            let d = i % nu;
+            *x = x.clamp(self.p.input_min[d], self.p.input_max[d]);
+        }
+        self.u.copy_from_slice(&self.filtered);
+    }
+
+    /// Rolls the current solution out from `x0` with the first worker's model, calling
+    /// `visit(i, state_after_step_i, input_i)`.
+    pub fn rollout_solution(
+        &mut self,
+        x0: &D::State,
+        mut visit: impl FnMut(usize, &D::State, &[f64]),
+    ) {
+        let nu = self.nu;
+        let w = &mut self.workers[0];
+        match &mut w.x {
+            Some(x) => x.clone_from(x0),
+            None => w.x = Some(x0.clone()),
+        }
+        let x = w.x.as_mut().expect("state slot");
+        for i in 0..self.n {
+            let ui = &self.filtered[i * nu..(i + 1) * nu];
+            w.model.step(x, ui, self.p.dt);
+            visit(i, x, ui);
+        }
+    }
+}

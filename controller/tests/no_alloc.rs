@@ -1,0 +1,96 @@
+//! A planner iteration allocates nothing after warm-up (counting global allocator), with the
+//! rollouts running on the thread pool.
+
+use pathwise_controller::model::{Cost, Dynamics};
+use pathwise_controller::mppi::{Mppi, MppiParams};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+struct Counting;
+static COUNTING: AtomicBool = AtomicBool::new(false);
+static ALLOCS: AtomicU64 = AtomicU64::new(0);
+
+// SAFETY: forwards to the system allocator, only counting (on every thread: the rollouts run
+// on the pool's threads).
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static A: Counting = Counting;
+
+#[derive(Clone)]
+struct Integrators;
+impl Dynamics for Integrators {
+    type State = Vec<f64>;
+    fn input_dim(&self) -> usize {
+        4
+    }
+    fn step(&mut self, x: &mut Vec<f64>, u: &[f64], dt: f64) {
+        for (x, u) in x.iter_mut().zip(u) {
+            *x += dt * u;
+        }
+    }
+}
+
+struct Quadratic;
+impl Cost<Vec<f64>> for Quadratic {
+    fn stage(&self, x: &Vec<f64>, u: &[f64], _: usize) -> f64 {
+        x.iter().map(|x| x * x).sum::<f64>() + 0.1 * u.iter().map(|u| u * u).sum::<f64>()
+    }
+}
+
+// One test only in this file: the counter is process-wide.
+#[test]
+fn an_iteration_allocates_nothing_after_warm_up() {
+    let p = MppiParams {
+        rollouts: 64,
+        dt: 0.01,
+        horizon_s: 0.5,
+        input_cost_weight: 0.5,
+        sigma: vec![0.25; 4],
+        input_min: vec![-1.0; 4],
+        input_max: vec![1.0; 4],
+        filter_window: vec![10, 10, 20, 0],
+        filter_order: vec![1, 1, 3, 0],
+        threads: 2,
+        pin_threads: false,
+        ..MppiParams::default()
+    };
+    let mut mppi = Mppi::new(p, || Integrators);
+    mppi.with_pool(|mppi| {
+        let mut x = vec![1.0, -1.0, 0.5, 0.2];
+        for i in 0..20 {
+            mppi.iterate(&x, i as f64 * 0.013, &Quadratic);
+        }
+        ALLOCS.store(0, Ordering::Relaxed);
+        COUNTING.store(true, Ordering::Relaxed);
+        for i in 20..520 {
+            mppi.iterate(&x, i as f64 * 0.013, &Quadratic);
+            x[0] += 0.013 * mppi.solution()[0];
+        }
+        COUNTING.store(false, Ordering::Relaxed);
+    });
+    assert_eq!(
+        ALLOCS.load(Ordering::Relaxed),
+        0,
+        "allocations in 500 iterations"
+    );
+}
