@@ -9,3 +9,5 @@ pub mod costs;
 pub mod kinematic;
 pub mod model;
 pub mod mppi;
+pub mod process;
+pub mod reach;

@@ -14,6 +14,9 @@ pub enum BenchCommand {
     /// The 1 kHz tracker under full CPU load: lateness percentiles and overruns, next to a
     /// bare absolute-deadline loop under the same load.
     Tracker(TrackerBenchArgs),
+    /// A full planner iteration (sample, roll out, weigh, update, filter) of a model, from a
+    /// representative start state; prints one JSON line.
+    Rollouts(RolloutBenchArgs),
     /// Burn one core (load generator for the tracker benchmark).
     #[command(hide = true)]
     Load {
@@ -21,6 +24,29 @@ pub enum BenchCommand {
         #[arg(long)]
         seconds: f64,
     },
+}
+
+/// Arguments of `bench rollouts`.
+#[derive(Debug, clap::Args)]
+pub struct RolloutBenchArgs {
+    /// Rollout model: kinematic.
+    #[arg(long, default_value = "kinematic")]
+    pub model: String,
+    /// Rollouts per iteration.
+    #[arg(long, default_value_t = 200)]
+    pub rollouts: usize,
+    /// Horizon steps.
+    #[arg(long, default_value_t = 100)]
+    pub horizon_steps: usize,
+    /// Rollout threads.
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    /// Seconds of iterations to time (after 20 warm-up iterations).
+    #[arg(long, default_value_t = 3.0)]
+    pub seconds: f64,
+    /// Print JSON (the only format; kept for the documented command line).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `bench tracker`.
@@ -62,6 +88,7 @@ pub fn run(cmd: &BenchCommand) -> Result<i32, String> {
             Ok(0)
         }
         BenchCommand::Tracker(a) => tracker(a),
+        BenchCommand::Rollouts(a) => rollouts(a),
     }
 }
 
@@ -131,6 +158,7 @@ fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
         run_dir: dir.clone(),
         faults: Vec::new(),
         wall_limit_s: a.seconds * 3.0 + 30.0,
+        bridge_extra: Vec::new(),
     };
     let controller = vec![
         "plan".into(),
@@ -167,5 +195,70 @@ fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
     });
     println!("{}", serde_json::to_string(&out).expect("serialises"));
     let _ = std::fs::remove_dir_all(&dir);
+    Ok(0)
+}
+
+fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
+    use pathwise_controller::kinematic::KinematicManipulator;
+    use pathwise_controller::mppi::Mppi;
+    use pathwise_controller::reach::ReachTaskCost;
+    use pathwise_shared::config::PathwiseConfig;
+    if a.model != "kinematic" {
+        return Err(format!("--model {}: allowed: kinematic", a.model));
+    }
+    let cfg = PathwiseConfig::from_toml_str(
+        crate::sim_reach::KINEMATIC_TOML,
+        "config/kinematic.toml".as_ref(),
+    )
+    .map_err(|e| e.to_string())?;
+    let mut params = cfg.planner.clone();
+    params.rollouts = a.rollouts;
+    params.threads = a.threads;
+    params.horizon_s = a.horizon_steps as f64 * params.dt;
+    let desc = cfg.robot_description().map_err(|e| e.to_string())?;
+    let model = KinematicManipulator::new(&desc, &cfg.kinematic).map_err(|e| e.to_string())?;
+    params
+        .validate("<bench>".as_ref(), 2 + model.arm_dof())
+        .map_err(|e| e.to_string())?;
+    let mut cost = ReachTaskCost::new(&cfg.reach, &model);
+    // a target 1 m ahead and to the left, pointing down: base and arm both have to move
+    cost.set_target([1.2, 0.6, 0.6], [1.0, 0.0, 0.0, 0.0]);
+    let x0 = model.state([0.0; 3], &cfg.robot.start_q[3..]);
+    let proto = model.clone();
+    let mut mppi = Mppi::new(params.clone(), move || proto.clone());
+    let seconds = a.seconds;
+    let times = mppi.with_pool(move |m| {
+        let mut t = 0.0;
+        for _ in 0..20 {
+            m.iterate(&x0, t, &cost);
+            t += 0.01;
+        }
+        let mut times = Vec::with_capacity(100_000);
+        let start = std::time::Instant::now();
+        while start.elapsed().as_secs_f64() < seconds && times.len() < times.capacity() {
+            let i0 = std::time::Instant::now();
+            m.iterate(&x0, t, &cost);
+            times.push(i0.elapsed().as_secs_f64() * 1e3);
+            t += 0.01;
+        }
+        times
+    });
+    let mut sorted = times.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    let steps = (a.rollouts * a.horizon_steps) as f64;
+    println!(
+        "{}",
+        json!({
+            "model": a.model,
+            "rollouts": a.rollouts,
+            "horizon": a.horizon_steps,
+            "threads": a.threads,
+            "iterations": times.len(),
+            "iteration_ms_median": median,
+            "rate_hz_median": 1e3 / median,
+            "rollout_steps_per_s": steps / (median * 1e-3),
+        })
+    );
     Ok(0)
 }

@@ -37,6 +37,9 @@ pub enum Commands {
     /// The 1 kHz tracker (a stack process).
     #[command(hide = true)]
     Lowlevel(pathwise_lowlevel::runner::LowlevelArgs),
+    /// The planner (a stack process).
+    #[command(hide = true)]
+    Controller(pathwise_controller::process::ControllerArgs),
 }
 
 /// `pathwise sim ...`
@@ -44,6 +47,9 @@ pub enum Commands {
 pub enum SimCommand {
     /// Bridge, tracker and the plan tool: the joints follow a scripted plan.
     Track(crate::sim_track::SimTrackArgs),
+    /// Bridge, tracker and controller: the end effector visits a sequence of target poses
+    /// (kinematic mobile manipulator, paper eq. 34).
+    Reach(crate::sim_reach::SimReachArgs),
 }
 
 /// `pathwise plan ...`
@@ -123,6 +129,7 @@ impl SimCommon {
             run_dir,
             faults,
             wall_limit_s: self.wall_limit,
+            bridge_extra: Vec::new(),
         })
     }
 

@@ -37,6 +37,8 @@ pub struct StackOptions {
     pub faults: Vec<Fault>,
     /// Wall-clock limit for the whole run (s), against hangs.
     pub wall_limit_s: f64,
+    /// Extra arguments for simbridge (e.g. `--planner-gate 0.01`).
+    pub bridge_extra: Vec<String>,
 }
 
 /// Observes the run, one state sample at a time (the launcher samples the newest state).
@@ -45,6 +47,10 @@ pub trait Observer {
     fn observe(&mut self, t_s: f64, state: &RobotState, plan: Option<&Plan>);
     /// A new tracker command sample, at `t_s` of the run's clock.
     fn observe_command(&mut self, _t_s: f64, _command: &Command) {}
+    /// True when the task is over and the run can stop early.
+    fn done(&self) -> bool {
+        false
+    }
 }
 
 /// The launcher's view of a finished run.
@@ -99,6 +105,7 @@ pub fn run_stack(
     let _ = std::fs::remove_file(&stats_tracker);
     let mut bridge_args = common_args("simbridge", o);
     bridge_args.extend(["--stats".into(), stats_bridge.display().to_string()]);
+    bridge_args.extend(o.bridge_extra.iter().cloned());
     let mut tracker_args = common_args("lowlevel", o);
     tracker_args.extend(["--stats".into(), stats_tracker.display().to_string()]);
     let mut ctl_args = controller_args;
@@ -216,7 +223,7 @@ pub fn run_stack(
         if !unexpected.is_empty() {
             break;
         }
-        if t_s >= o.seconds {
+        if t_s >= o.seconds || observer.done() {
             break;
         }
         if last_status.elapsed() > Duration::from_millis(if tty { 200 } else { 5000 }) {
@@ -233,10 +240,8 @@ pub fn run_stack(
         r.stop(Duration::from_secs(3));
     }
     drop((state_sub, plan_sub, cmd_sub, stats_sub, node));
+    // services the caller still holds (e.g. its task publisher) are its own to check
     let leftover_services = ipc::services_under(&format!("{}/", o.prefix));
-    if !leftover_services.is_empty() {
-        tracing::warn!("services left behind after shutdown: {leftover_services:?}");
-    }
     let read = |p: &Path| std::fs::read_to_string(p).ok();
     Ok(StackOutcome {
         leftover_services,

@@ -14,4 +14,6 @@ pub mod model;
 pub mod rt;
 pub mod services;
 
-pub use messages::{Command, Header, Plan, RobotState, TrackerStats, MAX_DOF, MAX_KNOTS};
+pub use messages::{
+    Command, Header, Plan, PlannerStats, RobotState, Task, TrackerStats, MAX_DOF, MAX_KNOTS,
+};

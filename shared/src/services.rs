@@ -33,6 +33,14 @@ impl ServiceNames {
     pub fn plan(&self) -> String {
         format!("{}/plan", self.prefix)
     }
+    /// Tasks for the controller.
+    pub fn task(&self) -> String {
+        format!("{}/task", self.prefix)
+    }
+    /// Planner statistics.
+    pub fn planner_stats(&self) -> String {
+        format!("{}/planner_stats", self.prefix)
+    }
     /// Tracker statistics.
     pub fn tracker_stats(&self) -> String {
         format!("{}/tracker_stats", self.prefix)

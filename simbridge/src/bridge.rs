@@ -11,18 +11,20 @@
 //! Watchdog: a command older than `sim.command_timeout_s` of the clock is not applied; the
 //! base gets zero velocity and the arm is damped to rest (as the Panda's reflex would stop it).
 
-use crate::world::{SimWorld, WorldError};
+use crate::world::{AnyWorld, WorldError};
 use iceoryx2::port::update_connections::UpdateConnections;
 use pathwise_shared::clock::{monotonic_ns, sleep_until_ns, ClockMode};
 use pathwise_shared::config::{config_path, ConfigError, PathwiseConfig};
 use pathwise_shared::ipc::{self, IpcError};
 use pathwise_shared::services::{ServiceNames, DEFAULT_PREFIX};
-use pathwise_shared::{Command, Header, RobotState, MAX_DOF};
+use pathwise_shared::{Command, Header, Plan, RobotState, MAX_DOF};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
+/// Wall time the clock waits for the planner's plan of a period before running on.
+const PLANNER_WAIT_NS: i64 = 2_000_000_000;
 /// Wall time an absent tracker is given per step to answer and rejoin lock-step.
 const ABSENT_WAIT_NS: i64 = 2_000_000;
 
@@ -44,6 +46,11 @@ pub struct SimbridgeArgs {
     /// Write the final statistics as JSON to this file at exit.
     #[arg(long)]
     pub stats: Option<PathBuf>,
+    /// Simulated clock only: hold the clock until the planner has published a plan computed
+    /// at most this many seconds ago (its planning period), so the planner's rate in simulated
+    /// time does not depend on machine load. Off by default (scripted plans).
+    #[arg(long)]
+    pub planner_gate: Option<f64>,
 }
 
 /// Why the bridge could not run.
@@ -99,11 +106,18 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     let path = config_path(args.config.clone());
     let cfg = PathwiseConfig::load(path.as_deref())?;
     let clock = args.clock.unwrap_or(cfg.sim.clock);
-    let mut world = SimWorld::new(&cfg)?;
+    let mut world = AnyWorld::new(&cfg)?;
     let names = ServiceNames::new(&args.prefix);
     let node = ipc::node("simbridge")?;
     let state_pub = ipc::sole_publisher::<RobotState>(&node, &names.state())?;
     let cmd_sub = ipc::latest_subscriber::<Command>(&node, &names.command())?;
+    let plan_sub = ipc::latest_subscriber::<Plan>(&node, &names.plan())?;
+    let gate_ns = args
+        .planner_gate
+        .filter(|_| clock == ClockMode::Sim)
+        .map(|g| (g * 1e9).round() as i64);
+    let mut newest_plan_stamp: Option<i64> = None;
+    let mut planner_present = false;
     let stop = pathwise_shared::rt::termination_flag();
     let producer = ipc::new_producer_id();
     let dt_ns = (cfg.sim.dt * 1e9).round() as i64;
@@ -112,8 +126,9 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     let limit_ns = args.seconds.map(|s| (s * 1e9) as i64);
     let n = world.dof();
     tracing::info!(
-        "simbridge: {} joints, object '{}', dt {} s, {} clock (prefix '{}')",
+        "simbridge: {} joints, {:?} model, object '{}', dt {} s, {} clock (prefix '{}')",
         n,
+        cfg.sim.model,
         cfg.sim.object.name,
         cfg.sim.dt,
         clock.as_str(),
@@ -222,6 +237,50 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
                 effort[j] = -cfg.sim.hold_damping * state.qdot[j];
             }
         }
+        if let Some(gate) = gate_ns {
+            // hold the clock until the plan of this planning period is out
+            let deadline = monotonic_ns() + PLANNER_WAIT_NS;
+            let mut gate_polls = 0u32;
+            loop {
+                if let Some(p) = ipc::take_latest(&plan_sub) {
+                    newest_plan_stamp = Some(p.header.stamp_ns);
+                    if !planner_present {
+                        tracing::info!(
+                            "simbridge: planner in lock-step (period {} ms)",
+                            gate / 1_000_000
+                        );
+                    }
+                    planner_present = true;
+                }
+                if stop.load(Ordering::Relaxed) {
+                    break;
+                }
+                let Some(stamp) = newest_plan_stamp else {
+                    // a planner is expected: the clock starts with its first plan
+                    let _ = state_pub.update_connections();
+                    std::thread::sleep(Duration::from_micros(50));
+                    continue;
+                };
+                if t_ns + dt_ns <= stamp + gate {
+                    break;
+                }
+                if !planner_present || monotonic_ns() > deadline {
+                    if planner_present {
+                        tracing::warn!(
+                            "simbridge: planner missed its period; clock runs on without it"
+                        );
+                    }
+                    planner_present = false;
+                    break;
+                }
+                gate_polls += 1;
+                if gate_polls.is_multiple_of(64) {
+                    // deliver the current state to subscribers that joined late
+                    let _ = state_pub.update_connections();
+                }
+                std::thread::sleep(Duration::from_micros(10));
+            }
+        }
         let t0 = monotonic_ns();
         world.step(&velocity[..n], &effort[..n]);
         if step_us.len() < step_us.capacity() {
@@ -261,8 +320,8 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     Ok(summary)
 }
 
-fn track_safety(world: &SimWorld, s: &RobotState, summary: &mut BridgeSummary) {
-    for (j, lim) in world.chain.limits.iter().enumerate() {
+fn track_safety(world: &AnyWorld, s: &RobotState, summary: &mut BridgeSummary) {
+    for (j, lim) in world.chain().limits.iter().enumerate() {
         summary.max_measured_velocity_ratio = summary
             .max_measured_velocity_ratio
             .max(s.qdot[j].abs() / lim.velocity);

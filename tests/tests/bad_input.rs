@@ -90,3 +90,45 @@ unsafe fn libc_kill(pid: i32) {
     // SAFETY: plain syscall wrapper.
     unsafe { kill(pid, 15) };
 }
+
+#[test]
+fn bad_planner_parameters_are_refused_with_key_and_range() {
+    let env = test_env!("badplanner");
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../config/kinematic.toml"
+    ))
+    .unwrap();
+    // (what to change in the kinematic task's configuration, the key the error must name)
+    let cases = [
+        (
+            "sigma = [0.05, 0.05, 0.25",
+            "sigma = [0.05, 0.05, -0.25",
+            "planner.sigma[2]",
+        ),
+        ("horizon_s = 1.0", "horizon_s = 0.0", "planner.horizon_s"),
+        (
+            "filter_window = [50,",
+            "filter_window = [500,",
+            "planner.filter_window[0]",
+        ),
+        ("rollouts = 200", "rollouts = 0", "planner.rollouts"),
+        ("[planner]\n", "[planner]\nmomentum = 0.5\n", "momentum"),
+    ];
+    for (i, (from, to, key)) in cases.iter().enumerate() {
+        assert!(base.contains(from), "case {i}: the base config changed");
+        let cfg = env.path(&format!("planner{i}.toml"));
+        std::fs::write(&cfg, base.replacen(from, to, 1)).unwrap();
+        let o = env.run(&["controller", "--config", cfg.to_str().unwrap()], LIMIT);
+        assert_eq!(o.status.code(), Some(2), "case {i}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains(key) && e.contains(&format!("planner{i}.toml")),
+            "case {i}: {e}"
+        );
+        assert!(
+            e.contains("allowed") || e.contains("unknown field"),
+            "case {i}: {e}"
+        );
+    }
+}

@@ -136,7 +136,7 @@ mod tests {
     fn smooths_noise() {
         let len = 60;
         let f = SavitzkyGolay::new(10, 1, len);
-        let noisy = |i: usize| if i % 2 == 0 { 1.0 } else { -1.0 };
+        let noisy = |i: usize| if i.is_multiple_of(2) { 1.0 } else { -1.0 };
         let mut out = vec![0.0; len];
         f.apply(noisy, |m| noisy(1000 - m), &mut |i, v| out[i] = v);
         assert!(out[5..50].iter().all(|v| v.abs() < 0.25), "{out:?}");

@@ -45,6 +45,32 @@ struct Worker<D: Dynamics> {
     x: Option<D::State>,
 }
 
+/// Rollouts per parallel task.
+const ROLLOUT_CHUNK: usize = 4;
+
+/// One worker slot per pool thread, each touched only by its own thread.
+struct PerThread<D: Dynamics>(Vec<std::cell::UnsafeCell<Worker<D>>>);
+
+// SAFETY: slot i is only accessed by pool thread i (see `get`), or by the owner through
+// `&mut self` while no iteration runs.
+unsafe impl<D: Dynamics> Sync for PerThread<D> {}
+
+impl<D: Dynamics> PerThread<D> {
+    /// The worker of pool thread `i`.
+    ///
+    /// # Safety
+    /// Only pool thread `i` may call this with `i`, and not re-entrantly.
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn get(&self, i: usize) -> &mut Worker<D> {
+        // SAFETY: guaranteed by the caller.
+        unsafe { &mut *self.0[i].get() }
+    }
+
+    fn first(&mut self) -> &mut Worker<D> {
+        self.0[0].get_mut()
+    }
+}
+
 /// The solver, generic over the dynamics (one instance per worker) and, per call, the cost.
 /// Every buffer is allocated at construction; an iteration allocates nothing.
 pub struct Mppi<D: Dynamics> {
@@ -54,7 +80,7 @@ pub struct Mppi<D: Dynamics> {
     k: usize,
     n_cached: usize,
     pool: std::sync::Arc<rayon::ThreadPool>,
-    workers: Vec<Worker<D>>,
+    workers: PerThread<D>,
     u: Vec<f64>,
     z: Vec<f64>,
     v: Vec<f64>,
@@ -86,6 +112,12 @@ impl<D: Dynamics> Mppi<D> {
             })
             .collect();
         let nu = workers[0].model.input_dim();
+        let workers = PerThread(
+            workers
+                .into_iter()
+                .map(std::cell::UnsafeCell::new)
+                .collect(),
+        );
         let n = params.steps();
         let k = params.rollouts;
         let n_cached =
@@ -254,27 +286,29 @@ impl<D: Dynamics> Mppi<D> {
         let (nu, n, k) = (self.nu, self.n, self.k);
         let len = n * nu;
         let iteration = self.stats.iteration;
-        let chunk = k.div_ceil(self.workers.len());
         {
             let u = &self.u;
             let cache = &self.cache;
             let cache_valid = self.cache_valid;
             let (std, lo, hi) = (&self.std, &self.p.input_min, &self.p.input_max);
             let (seed, dt) = (self.p.seed, self.p.dt);
+            let workers = &self.workers;
             let v = &mut self.v;
             let eps = &mut self.eps;
             let costs = &mut self.costs;
-            let workers = &mut self.workers;
+            // small chunks, stolen dynamically: cached and noise-free rollouts cost less than
+            // sampled ones, so a static split would leave one thread idle
             let mut body = || {
-                workers
-                    .par_iter_mut()
-                    .zip(v.par_chunks_mut(chunk * len))
-                    .zip(eps.par_chunks_mut(chunk * len))
-                    .zip(costs.par_chunks_mut(chunk))
+                v.par_chunks_mut(ROLLOUT_CHUNK * len)
+                    .zip(eps.par_chunks_mut(ROLLOUT_CHUNK * len))
+                    .zip(costs.par_chunks_mut(ROLLOUT_CHUNK))
                     .enumerate()
-                    .for_each(|(c, (((w, v), eps), costs))| {
+                    .for_each(|(c, ((v, eps), costs))| {
+                        // SAFETY: the slot of the current pool thread; this body makes no
+                        // nested rayon call, so no other task runs on this thread meanwhile.
+                        let w = unsafe { workers.get(rayon::current_thread_index().unwrap_or(0)) };
                         for (kk, j) in costs.iter_mut().enumerate() {
-                            let r = c * chunk + kk;
+                            let r = c * ROLLOUT_CHUNK + kk;
                             let vr = &mut v[kk * len..(kk + 1) * len];
                             let er = &mut eps[kk * len..(kk + 1) * len];
                             // 0: noise-free; 1..=cached: the best of last time; then sampled
@@ -423,7 +457,7 @@ impl<D: Dynamics> Mppi<D> {
         mut visit: impl FnMut(usize, &D::State, &[f64]),
     ) {
         let nu = self.nu;
-        let w = &mut self.workers[0];
+        let w = self.workers.first();
         match &mut w.x {
             Some(x) => x.clone_from(x0),
             None => w.x = Some(x0.clone()),

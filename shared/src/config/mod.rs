@@ -4,11 +4,13 @@
 
 mod error;
 mod object;
+mod planner;
 mod sections;
 
 pub use error::ConfigError;
 pub use object::{ObjectConfig, ObjectKind};
-pub use sections::{RobotConfig, SimConfig, TrackerConfig};
+pub use planner::{KinematicConfig, MppiParams, ParamsError, ReachConfig};
+pub use sections::{RobotConfig, SimConfig, SimModel, TrackerConfig};
 
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -23,6 +25,12 @@ pub struct PathwiseConfig {
     pub tracker: TrackerConfig,
     /// The simulated world.
     pub sim: SimConfig,
+    /// The planner (MPPI).
+    pub planner: MppiParams,
+    /// The kinematic mobile-manipulator model.
+    pub kinematic: KinematicConfig,
+    /// The target-reaching task's costs.
+    pub reach: ReachConfig,
 }
 
 impl PathwiseConfig {
@@ -54,6 +62,8 @@ impl PathwiseConfig {
     pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         self.robot.validate(file)?;
         self.tracker.validate(file)?;
+        self.kinematic.validate(file)?;
+        self.reach.validate(file)?;
         self.sim.validate(file)
     }
 

@@ -177,6 +177,17 @@ impl TrackerConfig {
     }
 }
 
+/// What simbridge simulates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SimModel {
+    /// rapier3d: robot multibody under torques and base velocity motors, object, contact.
+    #[default]
+    Physics,
+    /// Kinematic: every joint follows its velocity command exactly (no object).
+    Kinematic,
+}
+
 /// `[sim]`: the simulated world of simbridge.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -196,7 +207,12 @@ pub struct SimConfig {
     /// Friction coefficient of the hand's colliders. Default 0.01 (the paper's finding:
     /// low friction made the real robot succeed).
     pub hand_friction: f64,
-    /// The articulated object; default the door (`config/objects/door.toml`).
+    /// `"physics"` (rapier3d, default) or `"kinematic"`.
+    pub model: SimModel,
+    /// Kinematic model only: the base is differential (non-holonomic, paper eq. 34): the
+    /// commanded planar velocity is projected onto the heading. Default false.
+    pub differential_base: bool,
+    /// The articulated object; default a door on a vertical hinge.
     pub object: ObjectConfig,
 }
 
@@ -209,6 +225,8 @@ impl Default for SimConfig {
             lockstep_wait_s: 0.2,
             hold_damping: 20.0,
             hand_friction: 0.01,
+            model: SimModel::Physics,
+            differential_base: false,
             object: ObjectConfig::default(),
         }
     }

@@ -9,12 +9,14 @@ mod command;
 mod header;
 mod plan;
 mod state;
+mod task;
 mod telemetry;
 
 pub use command::Command;
 pub use header::Header;
 pub use plan::{Plan, PlanLimits, PlanRejection};
 pub use state::{RobotState, MAX_OBJECT_DOF};
+pub use task::{PlannerStats, Task};
 pub use telemetry::TrackerStats;
 
 /// Largest number of robot joints (actuated degrees of freedom) a message can carry.

@@ -1,10 +1,14 @@
 //! The rapier3d world: robot multibody, articulated object, contact detection.
 
+mod any_world;
 mod convert;
+mod kinematic_world;
 mod object;
 mod robot;
 mod sim_world;
 
+pub use any_world::AnyWorld;
+pub use kinematic_world::KinematicWorld;
 pub use object::ObjectSim;
 pub use robot::RobotSim;
 pub use sim_world::{SimWorld, WorldError};

@@ -1,7 +1,9 @@
-//! Solver parameters: TOML, with the paper's reference defaults (DESIGN.md section 4).
+//! `[planner]`, `[kinematic]` and `[reach]`: the MPPI solver's parameters with the paper's
+//! reference defaults (DESIGN.md section 4), the kinematic model's mount and the reaching
+//! task's cost weights.
 
-use pathwise_shared::config::ConfigError;
-use pathwise_shared::MAX_KNOTS;
+use super::ConfigError;
+use crate::MAX_KNOTS;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -104,7 +106,7 @@ impl MppiParams {
             return bad("dt", &self.dt, "0 < dt <= 1".into());
         }
         let n = self.steps();
-        if !(self.horizon_s > 0.0) || n < 2 || n > MAX_KNOTS {
+        if self.horizon_s.is_nan() || self.horizon_s <= 0.0 || !(2..=MAX_KNOTS).contains(&n) {
             return bad(
                 "horizon_s",
                 &self.horizon_s,
@@ -170,5 +172,94 @@ impl MppiParams {
             }
         }
         Ok(())
+    }
+}
+
+/// `[kinematic]`: the kinematic mobile manipulator (eq. 34): where the arm sits on the base.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct KinematicConfig {
+    /// The base link: the arm's mount is measured from here. Default `"base_link"`.
+    pub base_link: String,
+    /// The first link of the arm. Default `"panda_link0"`.
+    pub arm_root: String,
+    /// The end effector. Default `"hand_tip"`.
+    pub tip_link: String,
+    /// Simulated-clock planning rate (Hz of simulated time): the bridge holds the clock until
+    /// the plan of each period is out, so runs do not depend on machine load. Default 100.
+    pub sim_rate_hz: f64,
+}
+
+impl Default for KinematicConfig {
+    fn default() -> Self {
+        Self {
+            base_link: "base_link".into(),
+            arm_root: "panda_link0".into(),
+            tip_link: "hand_tip".into(),
+            sim_rate_hz: 100.0,
+        }
+    }
+}
+
+/// `[reach]`: cost weights of the target-reaching task (eq. 25, 27, 28, 26).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReachConfig {
+    /// Translation tracking weight. Default 100.
+    pub w_lin: f64,
+    /// Rotation tracking weight. Default 10.
+    pub w_ang: f64,
+    /// Joint-limit constant. Default 1000.
+    pub joint_limit_constant: f64,
+    /// Joint-limit quadratic weight. Default 100.
+    pub joint_limit_quadratic: f64,
+    /// Reach without cost (m). Default 1.0.
+    pub r_max: f64,
+    /// Reach constant. Default 100.
+    pub reach_constant: f64,
+    /// Reach quadratic weight. Default 10.
+    pub reach_quadratic: f64,
+    /// Cost while the end effector is inside an obstacle. Default 10.
+    pub obstacle_weight: f64,
+    /// Obstacle spheres (x, y, z, radius). Default none.
+    pub obstacles: Vec<[f64; 4]>,
+}
+
+impl Default for ReachConfig {
+    fn default() -> Self {
+        Self {
+            w_lin: 100.0,
+            w_ang: 10.0,
+            joint_limit_constant: 1000.0,
+            joint_limit_quadratic: 100.0,
+            r_max: 1.0,
+            reach_constant: 100.0,
+            reach_quadratic: 10.0,
+            obstacle_weight: 10.0,
+            obstacles: Vec::new(),
+        }
+    }
+}
+
+impl ReachConfig {
+    pub(crate) fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        for (k, v) in [
+            ("w_lin", self.w_lin),
+            ("w_ang", self.w_ang),
+            ("joint_limit_constant", self.joint_limit_constant),
+            ("joint_limit_quadratic", self.joint_limit_quadratic),
+            ("reach_constant", self.reach_constant),
+            ("reach_quadratic", self.reach_quadratic),
+            ("obstacle_weight", self.obstacle_weight),
+        ] {
+            super::error::check_range(file, &format!("reach.{k}"), v, 0.0, 1e9)?;
+        }
+        super::error::check_range(file, "reach.r_max", self.r_max, 0.0, 100.0)
+    }
+}
+
+impl KinematicConfig {
+    pub(crate) fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        super::error::check_range(file, "kinematic.sim_rate_hz", self.sim_rate_hz, 1.0, 1000.0)
     }
 }

@@ -1,0 +1,226 @@
+//! Forward kinematics compiled for rollouts: a serial chain as flat rotation matrices and
+//! translations, with the common z-axis revolute joint special-cased (two columns rotate).
+
+use pathwise_shared::model::{JointKind, SerialChain};
+
+/// A rigid transform as a row-major 3x3 rotation and a translation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// Rotation, row-major.
+    pub r: [f64; 9],
+    /// Translation.
+    pub p: [f64; 3],
+}
+
+impl Frame {
+    /// The identity.
+    pub const IDENTITY: Frame = Frame {
+        r: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        p: [0.0; 3],
+    };
+
+    /// From an nalgebra isometry.
+    pub fn from_isometry(iso: &nalgebra::Isometry3<f64>) -> Self {
+        let m = iso.rotation.to_rotation_matrix();
+        let m = m.matrix();
+        let t = iso.translation.vector;
+        Self {
+            r: [
+                m[(0, 0)],
+                m[(0, 1)],
+                m[(0, 2)],
+                m[(1, 0)],
+                m[(1, 1)],
+                m[(1, 2)],
+                m[(2, 0)],
+                m[(2, 1)],
+                m[(2, 2)],
+            ],
+            p: [t.x, t.y, t.z],
+        }
+    }
+
+    /// A planar pose: (x, y) and yaw about z.
+    #[inline]
+    pub fn planar(x: f64, y: f64, yaw: f64) -> Self {
+        let (s, c) = yaw.sin_cos();
+        Self {
+            r: [c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0],
+            p: [x, y, 0.0],
+        }
+    }
+
+    /// The point `p` mapped by this frame.
+    #[inline]
+    pub fn apply(&self, p: &[f64; 3]) -> [f64; 3] {
+        let a = &self.r;
+        [
+            a[0] * p[0] + a[1] * p[1] + a[2] * p[2] + self.p[0],
+            a[3] * p[0] + a[4] * p[1] + a[5] * p[2] + self.p[1],
+            a[6] * p[0] + a[7] * p[1] + a[8] * p[2] + self.p[2],
+        ]
+    }
+
+    /// self * other.
+    #[inline]
+    pub fn mul(&self, o: &Frame) -> Frame {
+        let a = &self.r;
+        let b = &o.r;
+        let mut r = [0.0; 9];
+        for i in 0..3 {
+            for j in 0..3 {
+                r[i * 3 + j] = a[i * 3] * b[j] + a[i * 3 + 1] * b[3 + j] + a[i * 3 + 2] * b[6 + j];
+            }
+        }
+        let p = [
+            a[0] * o.p[0] + a[1] * o.p[1] + a[2] * o.p[2] + self.p[0],
+            a[3] * o.p[0] + a[4] * o.p[1] + a[5] * o.p[2] + self.p[1],
+            a[6] * o.p[0] + a[7] * o.p[1] + a[8] * o.p[2] + self.p[2],
+        ];
+        Frame { r, p }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Motion {
+    Fixed,
+    RevoluteZ(usize),
+    Revolute(usize, [f64; 3]),
+    Prismatic(usize, [f64; 3]),
+}
+
+/// A [`SerialChain`] compiled for fast forward kinematics of its tip: fixed joints are folded
+/// into the next joint's origin (or a trailing tool transform), so the work per evaluation is
+/// one frame product and one joint motion per actuated joint.
+#[derive(Debug, Clone)]
+pub struct FastChain {
+    elements: Vec<(Frame, Motion)>,
+    tail: Frame,
+    dof: usize,
+}
+
+impl FastChain {
+    /// Compiles `chain`, with `prefix` (e.g. the arm's mount on its base) folded in front.
+    pub fn with_prefix(chain: &SerialChain, prefix: &Frame) -> Self {
+        let mut pending = *prefix;
+        let mut elements = Vec::new();
+        for (origin, motion) in Self::raw(chain) {
+            let o = pending.mul(&origin);
+            if matches!(motion, Motion::Fixed) {
+                pending = o;
+            } else {
+                elements.push((o, motion));
+                pending = Frame::IDENTITY;
+            }
+        }
+        Self {
+            elements,
+            tail: pending,
+            dof: chain.dof(),
+        }
+    }
+
+    /// Compiles `chain`.
+    pub fn new(chain: &SerialChain) -> Self {
+        Self::with_prefix(chain, &Frame::IDENTITY)
+    }
+
+    fn raw(chain: &SerialChain) -> Vec<(Frame, Motion)> {
+        chain
+            .elements
+            .iter()
+            .map(|e| {
+                let a = e.axis.into_inner();
+                let axis = [a.x, a.y, a.z];
+                let m = match (e.kind, e.dof) {
+                    (JointKind::Revolute | JointKind::Continuous, Some(i)) => {
+                        if (a.z - 1.0).abs() < 1e-12 {
+                            Motion::RevoluteZ(i)
+                        } else {
+                            Motion::Revolute(i, axis)
+                        }
+                    }
+                    (JointKind::Prismatic, Some(i)) => Motion::Prismatic(i, axis),
+                    _ => Motion::Fixed,
+                };
+                (Frame::from_isometry(&e.origin), m)
+            })
+            .collect()
+    }
+
+    /// Actuated joints.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// Tip frame: `base * FK(q)`. No allocation.
+    #[inline]
+    pub fn forward(&self, base: &Frame, q: &[f64]) -> Frame {
+        let mut t = *base;
+        for (origin, motion) in &self.elements {
+            t = t.mul(origin);
+            match *motion {
+                Motion::Fixed => {}
+                Motion::RevoluteZ(i) => {
+                    let (s, c) = q[i].sin_cos();
+                    for row in 0..3 {
+                        let x = t.r[row * 3];
+                        let y = t.r[row * 3 + 1];
+                        t.r[row * 3] = x * c + y * s;
+                        t.r[row * 3 + 1] = -x * s + y * c;
+                    }
+                }
+                Motion::Revolute(i, a) => {
+                    let (s, c) = q[i].sin_cos();
+                    let v = 1.0 - c;
+                    let rot = Frame {
+                        r: [
+                            c + a[0] * a[0] * v,
+                            a[0] * a[1] * v - a[2] * s,
+                            a[0] * a[2] * v + a[1] * s,
+                            a[1] * a[0] * v + a[2] * s,
+                            c + a[1] * a[1] * v,
+                            a[1] * a[2] * v - a[0] * s,
+                            a[2] * a[0] * v - a[1] * s,
+                            a[2] * a[1] * v + a[0] * s,
+                            c + a[2] * a[2] * v,
+                        ],
+                        p: [0.0; 3],
+                    };
+                    t = t.mul(&rot);
+                }
+                Motion::Prismatic(i, a) => {
+                    for row in 0..3 {
+                        t.p[row] += (t.r[row * 3] * a[0]
+                            + t.r[row * 3 + 1] * a[1]
+                            + t.r[row * 3 + 2] * a[2])
+                            * q[i];
+                    }
+                }
+            }
+        }
+        t.mul(&self.tail)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pathwise_shared::model::RobotDescription;
+
+    #[test]
+    fn matches_the_reference_chain() {
+        let desc = RobotDescription::royal_panda();
+        let chain = SerialChain::new(&desc, None, "hand_tip").unwrap();
+        let fast = FastChain::new(&chain);
+        let q = [0.3, -0.2, 1.1, 0.1, -0.5, 0.2, -1.9, 0.3, 1.4, 0.6];
+        let want = Frame::from_isometry(&chain.forward_kinematics(&q));
+        let got = fast.forward(&Frame::IDENTITY, &q);
+        for i in 0..9 {
+            assert!((got.r[i] - want.r[i]).abs() < 1e-12);
+        }
+        for i in 0..3 {
+            assert!((got.p[i] - want.p[i]).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,381 @@
+//! `pathwise sim reach`: controller, tracker and bridge as separate processes; the end
+//! effector visits a sequence of target poses around the robot (paper Fig. 3). A target counts
+//! as reached under 2 cm and 0.05 rad.
+
+use crate::stack::{run_stack, Observer};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use pathwise_controller::process::ControllerSummary;
+use pathwise_shared::config::{config_path, PathwiseConfig};
+use pathwise_shared::ipc::{self, LatestPublisher, LatestSubscriber};
+use pathwise_shared::model::SerialChain;
+use pathwise_shared::services::ServiceNames;
+use pathwise_shared::{Header, Plan, PlannerStats, RobotState, Task};
+use serde::Deserialize;
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// Position tolerance of a reached target (m).
+pub const POSITION_TOLERANCE: f64 = 0.02;
+/// Orientation tolerance of a reached target (rad).
+pub const ORIENTATION_TOLERANCE: f64 = 0.05;
+
+/// The built-in kinematic configuration (`config/kinematic.toml`).
+pub const KINEMATIC_TOML: &str = include_str!("../../config/kinematic.toml");
+
+/// One target: world position and the tool's yaw, pointing down.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    /// Position (m).
+    pub position: [f64; 3],
+    /// Roll, pitch, yaw of the tool frame (rad), URDF convention.
+    pub rpy: [f64; 3],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TargetFile {
+    target: Vec<Target>,
+}
+
+/// Six targets around the robot (which starts at the origin facing +x): in front, ahead
+/// (base motion), right, behind, left, low in front.
+pub fn default_targets() -> Vec<Target> {
+    let down = |yaw: f64| [std::f64::consts::PI, 0.0, yaw];
+    vec![
+        Target {
+            position: [0.75, 0.20, 0.55],
+            rpy: down(0.0),
+        },
+        Target {
+            position: [1.60, 0.60, 0.80],
+            rpy: down(0.5),
+        },
+        Target {
+            position: [0.80, -1.20, 0.45],
+            rpy: down(-1.2),
+        },
+        Target {
+            position: [-1.00, 0.30, 0.60],
+            rpy: down(3.0),
+        },
+        Target {
+            position: [0.20, 1.30, 0.95],
+            rpy: down(1.6),
+        },
+        Target {
+            position: [1.20, 0.00, 0.35],
+            rpy: down(0.0),
+        },
+    ]
+}
+
+/// Arguments of `pathwise sim reach`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SimReachArgs {
+    /// Largest simulated seconds for the whole sequence.
+    #[arg(long, default_value_t = 120.0)]
+    pub seconds: f64,
+    /// Simulated seconds allowed per target before it counts as missed.
+    #[arg(long, default_value_t = 30.0)]
+    pub target_timeout: f64,
+    /// Targets file (TOML: [[target]] position = [x, y, z], rpy = [r, p, y]); default six
+    /// targets around the robot.
+    #[arg(long)]
+    pub targets: Option<PathBuf>,
+    /// Flags every `sim` command takes.
+    #[command(flatten)]
+    pub common: crate::cli::SimCommon,
+}
+
+#[derive(Debug, Clone, Default, serde::Serialize)]
+struct TargetResult {
+    reached: bool,
+    unreachable: bool,
+    time_s: Option<f64>,
+    position_error_m: f64,
+    orientation_error_rad: f64,
+    position: [f64; 3],
+}
+
+struct ReachObserver {
+    chain: SerialChain,
+    targets: Vec<(Target, Isometry3<f64>)>,
+    results: Vec<TargetResult>,
+    current: usize,
+    started_at: f64,
+    timeout: f64,
+    task_pub: LatestPublisher<Task>,
+    stats_sub: LatestSubscriber<PlannerStats>,
+    last_publish: Option<Instant>,
+    producer: u64,
+    seq: u64,
+    done_at: Option<f64>,
+    planner_stats: PlannerStats,
+}
+
+impl ReachObserver {
+    fn publish_task(&mut self, t: f64) {
+        let Some((target, iso)) = self.targets.get(self.current) else {
+            return;
+        };
+        let q = iso.rotation.quaternion();
+        self.seq += 1;
+        let _ = self.task_pub.send_copy(Task {
+            header: Header::new(self.seq, self.producer, (t * 1e9) as i64),
+            task_id: self.current as u64 + 1,
+            kind: Task::REACH,
+            _reserved: 0,
+            target_position: target.position,
+            target_quaternion: [q.i, q.j, q.k, q.w],
+            object_target: 0.0,
+        });
+        self.last_publish = Some(Instant::now());
+    }
+
+    fn advance(&mut self, t: f64) {
+        self.current += 1;
+        self.started_at = t;
+        if self.current >= self.targets.len() {
+            self.done_at = Some(t);
+        } else {
+            self.publish_task(t);
+        }
+    }
+}
+
+impl Observer for ReachObserver {
+    fn observe(&mut self, t: f64, s: &RobotState, _plan: Option<&Plan>) {
+        if let Some(p) = ipc::take_latest(&self.stats_sub) {
+            self.planner_stats = p;
+        }
+        if self.current >= self.targets.len() {
+            return;
+        }
+        // (re)publish the task now and then: a restarted controller picks it up
+        if self
+            .last_publish
+            .is_none_or(|p| p.elapsed() > Duration::from_millis(100))
+        {
+            self.publish_task(t);
+        }
+        let ee = self.chain.forward_kinematics(&s.q[..self.chain.dof()]);
+        let (_, iso) = &self.targets[self.current];
+        let dp = (ee.translation.vector - iso.translation.vector).norm();
+        let da = ee.rotation.angle_to(&iso.rotation);
+        let r = &mut self.results[self.current];
+        r.position_error_m = dp;
+        r.orientation_error_rad = da;
+        if dp < POSITION_TOLERANCE && da < ORIENTATION_TOLERANCE {
+            r.reached = true;
+            r.time_s = Some(t - self.started_at);
+            tracing::info!(
+                "target {} reached after {:.2} s (error {:.4} m, {:.4} rad)",
+                self.current + 1,
+                t - self.started_at,
+                dp,
+                da
+            );
+            self.advance(t);
+        } else if self.planner_stats.unreachable != 0
+            && self.planner_stats.task_id == self.current as u64 + 1
+        {
+            r.unreachable = true;
+            tracing::warn!(
+                "target {} is outside the robot's reach; skipped",
+                self.current + 1
+            );
+            self.advance(t);
+        } else if t - self.started_at > self.timeout {
+            tracing::warn!(
+                "target {} not reached within {} s (error {:.3} m, {:.3} rad)",
+                self.current + 1,
+                self.timeout,
+                dp,
+                da
+            );
+            self.advance(t);
+        }
+    }
+}
+
+/// Runs the command; returns the exit code.
+pub fn run(args: &SimReachArgs) -> Result<i32, String> {
+    let targets = match &args.targets {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            let f: TargetFile =
+                toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?;
+            if f.target
+                .iter()
+                .any(|t| t.position.iter().chain(&t.rpy).any(|v| !v.is_finite()))
+            {
+                return Err(format!(
+                    "{}: target values must be finite numbers",
+                    p.display()
+                ));
+            }
+            f.target
+        }
+        None => default_targets(),
+    };
+    if targets.is_empty() {
+        return Err("no targets".into());
+    }
+    let mut opts =
+        args.common
+            .stack_options(&PathwiseConfig::default(), args.seconds, "sim-reach")?;
+    std::fs::create_dir_all(&opts.run_dir).map_err(|e| e.to_string())?;
+    let config_file = match config_path(args.common.config.clone()) {
+        Some(p) => p,
+        None => {
+            let p = opts.run_dir.join("kinematic.toml");
+            std::fs::write(&p, KINEMATIC_TOML).map_err(|e| e.to_string())?;
+            p
+        }
+    };
+    let cfg = PathwiseConfig::load(Some(&config_file)).map_err(|e| e.to_string())?;
+    opts.config = Some(config_file);
+    let desc = cfg.robot_description().map_err(|e| e.to_string())?;
+    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
+        .map_err(|e| e.to_string())?;
+    let names = ServiceNames::new(&opts.prefix);
+    let node = ipc::node("reach-tasks").map_err(|e| e.to_string())?;
+    let task_pub = ipc::sole_publisher::<Task>(&node, &names.task()).map_err(|e| e.to_string())?;
+    let stats_sub = ipc::latest_subscriber::<PlannerStats>(&node, &names.planner_stats())
+        .map_err(|e| e.to_string())?;
+    let period = 1.0 / cfg.kinematic.sim_rate_hz;
+    opts.bridge_extra = vec!["--planner-gate".into(), period.to_string()];
+    let controller_stats = opts.run_dir.join("controller.json");
+    let _ = std::fs::remove_file(&controller_stats);
+    let isos: Vec<(Target, Isometry3<f64>)> = targets
+        .iter()
+        .map(|t| {
+            let p = t.position;
+            (
+                *t,
+                Isometry3::from_parts(
+                    Translation3::new(p[0], p[1], p[2]),
+                    UnitQuaternion::from_euler_angles(t.rpy[0], t.rpy[1], t.rpy[2]),
+                ),
+            )
+        })
+        .collect();
+    let mut obs = ReachObserver {
+        results: targets
+            .iter()
+            .map(|t| TargetResult {
+                position: t.position,
+                ..TargetResult::default()
+            })
+            .collect(),
+        chain,
+        targets: isos,
+        current: 0,
+        started_at: 0.0,
+        timeout: args.target_timeout,
+        task_pub,
+        stats_sub,
+        last_publish: None,
+        producer: ipc::new_producer_id(),
+        seq: 0,
+        done_at: None,
+        planner_stats: PlannerStats::default(),
+    };
+    let controller = vec![
+        "controller".to_string(),
+        "--stats".into(),
+        controller_stats.display().to_string(),
+    ];
+    // the sequence ends the run early: the observer's done time caps it
+    let seconds = args.seconds;
+    opts.seconds = seconds;
+    let mut outcome = run_stack_until_done(&mut opts, controller, &mut obs)?;
+    // the launcher's own task and statistics ports go first, then nothing may remain
+    let (results, done_at) = (std::mem::take(&mut obs.results), obs.done_at);
+    drop(obs);
+    drop(node);
+    outcome.leftover_services = ipc::services_under(&format!("{}/", opts.prefix));
+    struct Done {
+        results: Vec<TargetResult>,
+        done_at: Option<f64>,
+    }
+    let obs = Done { results, done_at };
+    let ctl: Option<ControllerSummary> = std::fs::read_to_string(&controller_stats)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    let reachable_ok = obs.results.iter().all(|r| r.reached || r.unreachable);
+    let t = outcome.tracker.clone().unwrap_or_default();
+    let ok = reachable_ok
+        && obs.results.iter().any(|r| r.reached)
+        && t.max_velocity_ratio <= 1.0
+        && outcome.unexpected_exits.is_empty()
+        && !outcome.timed_out
+        && outcome.leftover_services.is_empty();
+    let c = ctl.clone().unwrap_or_default();
+    let report = crate::report::build(
+        "sim reach",
+        ok,
+        json!({"object": "none", "seed": cfg.planner.seed, "clock": opts.clock.as_str(),
+               "targets": obs.results.len()}),
+        json!({
+            "kind": "reach",
+            "position_tolerance_m": POSITION_TOLERANCE,
+            "orientation_tolerance_rad": ORIENTATION_TOLERANCE,
+            "targets": obs.results,
+            "reached": obs.results.iter().filter(|r| r.reached).count(),
+            "unreachable": obs.results.iter().filter(|r| r.unreachable).count(),
+            "sequence_done_s": obs.done_at,
+        }),
+        json!({
+            "model": "kinematic",
+            "iterations": c.iterations,
+            "rollouts": c.rollouts,
+            "horizon_steps": c.horizon_steps,
+            "threads": c.threads,
+            "rate_hz": {"p50": c.rate_hz_p50, "min": if c.iteration_ms[2] > 0.0 { 1e3 / c.iteration_ms[2] } else { 0.0 }},
+            "iteration_ms": {"p50": c.iteration_ms[0], "p99": c.iteration_ms[1], "max": c.iteration_ms[2]},
+            "stage_us_p50": {"shift": c.stage_us_p50[0], "rollout": c.stage_us_p50[1],
+                             "weights": c.stage_us_p50[2], "update": c.stage_us_p50[3],
+                             "filter": c.stage_us_p50[4]},
+            "sim_rate_hz": cfg.kinematic.sim_rate_hz,
+            "stats_available": ctl.is_some(),
+        }),
+        &outcome,
+        &opts.run_dir,
+    );
+    let path = args.common.report_path(&opts.run_dir);
+    crate::report::write(&path, &report)?;
+    eprintln!(
+        "sim reach: {} — {}/{} targets reached ({} unreachable) in {:.1} s simulated ({:.1} s wall); planner p50 {:.2} ms ({:.0} Hz); report {}",
+        if ok { "OK" } else { "FAILED" },
+        obs.results.iter().filter(|r| r.reached).count(),
+        obs.results.len(),
+        obs.results.iter().filter(|r| r.unreachable).count(),
+        outcome.sim_seconds,
+        outcome.wall_seconds,
+        c.iteration_ms[0],
+        c.rate_hz_p50,
+        path.display()
+    );
+    Ok(if ok { 0 } else { 1 })
+}
+
+/// Runs the stack until the observer's sequence is done (or the time limit).
+fn run_stack_until_done(
+    opts: &mut crate::stack::StackOptions,
+    controller: Vec<String>,
+    obs: &mut ReachObserver,
+) -> Result<crate::stack::StackOutcome, String> {
+    struct Until<'a>(&'a mut ReachObserver);
+    impl Observer for Until<'_> {
+        fn observe(&mut self, t: f64, s: &RobotState, p: Option<&Plan>) {
+            self.0.observe(t, s, p)
+        }
+        fn done(&self) -> bool {
+            self.0.done_at.is_some()
+        }
+    }
+    run_stack(opts, controller, &mut Until(obs))
+}

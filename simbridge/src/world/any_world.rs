@@ -1,0 +1,50 @@
+use super::{KinematicWorld, SimWorld, WorldError};
+use pathwise_shared::config::{PathwiseConfig, SimModel};
+use pathwise_shared::model::SerialChain;
+use pathwise_shared::RobotState;
+
+/// The world the bridge steps: rapier physics or the kinematic model.
+pub enum AnyWorld {
+    /// rapier3d.
+    Physics(Box<SimWorld>),
+    /// Kinematic.
+    Kinematic(Box<KinematicWorld>),
+}
+
+impl AnyWorld {
+    /// The world `cfg.sim.model` names.
+    pub fn new(cfg: &PathwiseConfig) -> Result<Self, WorldError> {
+        Ok(match cfg.sim.model {
+            SimModel::Physics => Self::Physics(Box::new(SimWorld::new(cfg)?)),
+            SimModel::Kinematic => Self::Kinematic(Box::new(KinematicWorld::new(cfg)?)),
+        })
+    }
+    /// Joints.
+    pub fn dof(&self) -> usize {
+        match self {
+            Self::Physics(w) => w.dof(),
+            Self::Kinematic(w) => w.dof(),
+        }
+    }
+    /// The controlled chain.
+    pub fn chain(&self) -> &SerialChain {
+        match self {
+            Self::Physics(w) => &w.chain,
+            Self::Kinematic(w) => &w.chain,
+        }
+    }
+    /// One step.
+    pub fn step(&mut self, velocity: &[f64], effort: &[f64]) {
+        match self {
+            Self::Physics(w) => w.step(velocity, effort),
+            Self::Kinematic(w) => w.step(velocity),
+        }
+    }
+    /// The measured state.
+    pub fn read_state(&self, s: &mut RobotState) {
+        match self {
+            Self::Physics(w) => w.read_state(s),
+            Self::Kinematic(w) => w.read_state(s),
+        }
+    }
+}
