@@ -234,15 +234,24 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
             t += 0.01;
         }
         let mut times = Vec::with_capacity(100_000);
+        let mut stages = Vec::with_capacity(100_000);
         let start = std::time::Instant::now();
         while start.elapsed().as_secs_f64() < seconds && times.len() < times.capacity() {
             let i0 = std::time::Instant::now();
-            m.iterate(&x0, t, &cost);
+            let st = m.iterate(&x0, t, &cost);
             times.push(i0.elapsed().as_secs_f64() * 1e3);
+            let s = st.times;
+            stages.push([s.shift_us, s.rollout_us, s.weights_us, s.update_us, s.filter_us]);
             t += 0.01;
         }
-        times
+        (times, stages)
     });
+    let (times, stages) = times;
+    let stage_median = |i: usize| {
+        let mut v: Vec<f64> = stages.iter().map(|s| s[i]).collect();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
     let mut sorted = times.clone();
     sorted.sort_by(f64::total_cmp);
     let median = sorted[sorted.len() / 2];
@@ -258,6 +267,9 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
             "iteration_ms_median": median,
             "rate_hz_median": 1e3 / median,
             "rollout_steps_per_s": steps / (median * 1e-3),
+            "stage_us_median": {"shift": stage_median(0), "rollout": stage_median(1),
+                                "weights": stage_median(2), "update": stage_median(3),
+                                "filter": stage_median(4)},
         })
     );
     Ok(0)
