@@ -1,17 +1,18 @@
 //! The tracker loop allocates nothing of its own after warm-up: a counting global allocator
 //! watches whole cycles (iceoryx2 receive of state and plans, the tick, the command send).
 //!
-//! One allocation per cycle is iceoryx2's, not ours: in 0.10 every `Publisher::loan_uninit`
-//! (and so `send_copy`) boxes a small reference-counted sample state (`Rc::new` in
-//! `ChunkMutSharedState::new`), freed when the sample is sent. The test pins that down
-//! exactly — one block of at most 64 bytes per command sent, nothing else, no growth — so a
-//! change in either our code or iceoryx2 shows up here.
+//! One allocation request per cycle is iceoryx2's, not ours: in 0.10 every
+//! `Publisher::loan_uninit` (and so `send_copy`) boxes a small reference-counted sample state
+//! (`Rc::new` in `ChunkMutSharedState::new`), freed when the sample is sent. The processes run
+//! on [`RtAllocator`], which recycles such blocks per thread, so after warm-up the loop never
+//! reaches the system allocator: that is what is counted here, behind the same allocator.
 
 use pathwise_lowlevel::runner::{LoopCounters, TrackerLoop};
 use pathwise_lowlevel::{Tracker, TrackerParams};
 use pathwise_shared::config::PathwiseConfig;
 use pathwise_shared::ipc;
 use pathwise_shared::model::{RobotDescription, SerialChain};
+use pathwise_shared::rt_alloc::RtAllocator;
 use pathwise_shared::services::ServiceNames;
 use pathwise_shared::{Header, Plan, RobotState};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -60,10 +61,10 @@ unsafe impl GlobalAlloc for Counting {
 }
 
 #[global_allocator]
-static A: Counting = Counting;
+static A: RtAllocator<Counting> = RtAllocator::new(Counting);
 
 #[test]
-fn the_tracker_loop_allocates_only_iceoryx2s_sample_state() {
+fn the_tracker_loop_never_reaches_the_system_allocator_after_warm_up() {
     let cfg = PathwiseConfig::default();
     let chain = SerialChain::new(&RobotDescription::royal_panda(), None, "hand_tip").unwrap();
     let params = TrackerParams::from_config(&cfg, &chain, "<defaults>".as_ref()).unwrap();
@@ -117,12 +118,8 @@ fn the_tracker_loop_allocates_only_iceoryx2s_sample_state() {
     run(2_000, 7_000, &mut lp, true);
     assert_eq!(
         allocs() - before,
-        5000,
-        "exactly one allocation (iceoryx2's sample state) per command sent in 5000 cycles"
-    );
-    assert!(
-        LARGEST.with(Cell::get) <= 64,
-        "only the small sample-state block"
+        0,
+        "system allocations in 5000 cycles (iceoryx2's per-send sample state is recycled)"
     );
 }
 

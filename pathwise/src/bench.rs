@@ -241,7 +241,13 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
             let st = m.iterate(&x0, t, &cost);
             times.push(i0.elapsed().as_secs_f64() * 1e3);
             let s = st.times;
-            stages.push([s.shift_us, s.rollout_us, s.weights_us, s.update_us, s.filter_us]);
+            stages.push([
+                s.shift_us,
+                s.rollout_us,
+                s.weights_us,
+                s.update_us,
+                s.filter_us,
+            ]);
             t += 0.01;
         }
         (times, stages)

@@ -12,6 +12,7 @@ pub mod ipc;
 pub mod messages;
 pub mod model;
 pub mod rt;
+pub mod rt_alloc;
 pub mod services;
 
 pub use messages::{

@@ -13,6 +13,11 @@ struct Cli {
     args: pathwise_simbridge::bridge::SimbridgeArgs,
 }
 
+/// Small blocks recycled per thread: the 1 kHz loop never reaches malloc after warm-up.
+#[global_allocator]
+static ALLOCATOR: pathwise_shared::rt_alloc::RtAllocator<std::alloc::System> =
+    pathwise_shared::rt_alloc::RtAllocator::new(std::alloc::System);
+
 fn main() {
     tracing_subscriber::fmt()
         .with_env_filter(

@@ -89,12 +89,59 @@ enum Motion {
     Prismatic(usize, [f64; 3]),
 }
 
+/// A joint origin: a general frame, or one whose rotation is a signed permutation (the
+/// +-90 degree twists of modified-DH arms such as the Panda), applied by moving columns.
+#[derive(Debug, Clone, Copy)]
+enum Origin {
+    General(Frame),
+    /// New column j = sign_j * old column src_j; then the translation.
+    Permuted([(usize, f64); 3], [f64; 3]),
+}
+
+impl Origin {
+    fn new(f: Frame) -> Self {
+        let unit = |v: f64| v.abs() < 1e-12 || (v.abs() - 1.0).abs() < 1e-12;
+        if !f.r.iter().all(|v| unit(*v)) {
+            return Self::General(f);
+        }
+        let mut perm = [(0, 0.0); 3];
+        for (j, slot) in perm.iter_mut().enumerate() {
+            match (0..3).find(|k| f.r[k * 3 + j].abs() > 0.5) {
+                Some(k) => *slot = (k, f.r[k * 3 + j].signum()),
+                None => return Self::General(f),
+            }
+        }
+        Self::Permuted(perm, f.p)
+    }
+
+    /// t * self.
+    #[inline]
+    fn apply_to(&self, t: &Frame) -> Frame {
+        match self {
+            Self::General(f) => t.mul(f),
+            Self::Permuted(perm, p) => {
+                let mut out = Frame {
+                    r: [0.0; 9],
+                    p: t.apply(p),
+                };
+                for (j, &(k, sign)) in perm.iter().enumerate() {
+                    for row in 0..3 {
+                        out.r[row * 3 + j] = sign * t.r[row * 3 + k];
+                    }
+                }
+                out
+            }
+        }
+    }
+}
+
 /// A [`SerialChain`] compiled for fast forward kinematics of its tip: fixed joints are folded
 /// into the next joint's origin (or a trailing tool transform), so the work per evaluation is
-/// one frame product and one joint motion per actuated joint.
+/// one frame product (a column shuffle for signed-permutation twists) and one joint motion per
+/// actuated joint.
 #[derive(Debug, Clone)]
 pub struct FastChain {
-    elements: Vec<(Frame, Motion)>,
+    elements: Vec<(Origin, Motion)>,
     tail: Frame,
     dof: usize,
 }
@@ -109,7 +156,7 @@ impl FastChain {
             if matches!(motion, Motion::Fixed) {
                 pending = o;
             } else {
-                elements.push((o, motion));
+                elements.push((Origin::new(o), motion));
                 pending = Frame::IDENTITY;
             }
         }
@@ -158,7 +205,7 @@ impl FastChain {
     pub fn forward(&self, base: &Frame, q: &[f64]) -> Frame {
         let mut t = *base;
         for (origin, motion) in &self.elements {
-            t = t.mul(origin);
+            t = origin.apply_to(&t);
             match *motion {
                 Motion::Fixed => {}
                 Motion::RevoluteZ(i) => {
