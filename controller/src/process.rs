@@ -8,30 +8,21 @@ use crate::kinematic::{KinematicManipulator, KinematicState};
 use crate::mppi::Mppi;
 use crate::reach::ReachTaskCost;
 use pathwise_shared::clock::{monotonic_ns, ClockMode};
-use pathwise_shared::config::{config_path, ConfigError, PathwiseConfig};
+use pathwise_shared::config::ConfigError;
 use pathwise_shared::ipc;
 use pathwise_shared::model::SerialChain;
-use pathwise_shared::services::{ServiceNames, DEFAULT_PREFIX};
+use pathwise_shared::process::{ProcessArgs, ProcessSetup};
+use pathwise_shared::services::ServiceNames;
 use pathwise_shared::{Header, Plan, PlannerStats, RobotState, Task, MAX_DOF};
-use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 /// Command-line arguments of the controller process.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ControllerArgs {
-    /// Service prefix.
-    #[arg(long, default_value = DEFAULT_PREFIX, env = "PATHWISE_PREFIX")]
-    pub prefix: String,
-    /// Configuration file (TOML).
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Clock: sim or realtime.
-    #[arg(long)]
-    pub clock: Option<ClockMode>,
-    /// Write the final statistics as JSON to this file at exit.
-    #[arg(long)]
-    pub stats: Option<PathBuf>,
+    /// Prefix, configuration, clock, statistics file.
+    #[command(flatten)]
+    pub process: ProcessArgs,
 }
 
 /// Why the controller could not run.
@@ -89,10 +80,12 @@ struct JointMap {
 
 /// Runs the controller until SIGINT/SIGTERM.
 pub fn run(args: &ControllerArgs) -> Result<ControllerSummary, ControllerError> {
-    let path = config_path(args.config.clone());
-    let cfg = PathwiseConfig::load(path.as_deref())?;
-    let file = path.clone().unwrap_or_else(|| PathBuf::from("<defaults>"));
-    let clock = args.clock.unwrap_or(cfg.sim.clock);
+    let ProcessSetup {
+        config: cfg,
+        file,
+        clock,
+        names,
+    } = args.process.setup()?;
     let desc = cfg
         .robot_description()
         .map_err(|e| ControllerError::Input(e.to_string()))?;
@@ -137,7 +130,6 @@ pub fn run(args: &ControllerArgs) -> Result<ControllerSummary, ControllerError> 
     let params = cfg.planner.clone();
     let proto = model.clone();
     let mut mppi = Mppi::new(params.clone(), move || proto.clone());
-    let names = ServiceNames::new(&args.prefix);
     let period_ns = (1e9 / cfg.kinematic.sim_rate_hz).round() as i64;
     let reach_limit = arm_reach(&model);
     tracing::info!(
@@ -147,7 +139,7 @@ pub fn run(args: &ControllerArgs) -> Result<ControllerSummary, ControllerError> 
         params.dt,
         params.threads,
         clock.as_str(),
-        args.prefix
+        args.process.prefix
     );
     let summary = mppi.with_pool(move |mppi| {
         control_loop(
@@ -161,7 +153,7 @@ pub fn run(args: &ControllerArgs) -> Result<ControllerSummary, ControllerError> 
             reach_limit,
         )
     })?;
-    if let Some(p) = &args.stats {
+    if let Some(p) = &args.process.stats {
         let _ = std::fs::write(
             p,
             serde_json::to_string_pretty(&summary).expect("serialises"),

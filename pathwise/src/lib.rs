@@ -20,12 +20,7 @@ use cli::{Cli, Commands, PlanCommand, RobotCommand, SimCommand};
 
 /// The whole command line: parses `std::env::args`, runs, exits with the command's code.
 pub fn main_entry() -> ! {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    pathwise_shared::process::init_logging();
     let cli = Cli::parse();
     let code = match &cli.command {
         Commands::Simbridge(a) => match pathwise_simbridge::bridge::run(a) {

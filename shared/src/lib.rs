@@ -11,6 +11,7 @@ pub mod histogram;
 pub mod ipc;
 pub mod messages;
 pub mod model;
+pub mod process;
 pub mod rt;
 pub mod rt_alloc;
 pub mod services;

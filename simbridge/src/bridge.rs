@@ -14,9 +14,9 @@
 use crate::world::{AnyWorld, WorldError};
 use iceoryx2::port::update_connections::UpdateConnections;
 use pathwise_shared::clock::{monotonic_ns, sleep_until_ns, ClockMode};
-use pathwise_shared::config::{config_path, ConfigError, PathwiseConfig};
+use pathwise_shared::config::ConfigError;
 use pathwise_shared::ipc::{self, IpcError};
-use pathwise_shared::services::{ServiceNames, DEFAULT_PREFIX};
+use pathwise_shared::process::{ProcessArgs, ProcessSetup};
 use pathwise_shared::{Command, Header, Plan, RobotState, MAX_DOF};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -31,21 +31,12 @@ const ABSENT_WAIT_NS: i64 = 2_000_000;
 /// Command-line arguments of the bridge process.
 #[derive(Debug, Clone, clap::Args)]
 pub struct SimbridgeArgs {
-    /// Service prefix (isolates stacks from each other).
-    #[arg(long, default_value = DEFAULT_PREFIX, env = "PATHWISE_PREFIX")]
-    pub prefix: String,
-    /// Configuration file (TOML).
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Clock: sim (lock-step simulated time) or realtime.
-    #[arg(long)]
-    pub clock: Option<ClockMode>,
+    /// Prefix, configuration, clock, statistics file.
+    #[command(flatten)]
+    pub process: ProcessArgs,
     /// Stop after this many seconds of simulated time.
     #[arg(long)]
     pub seconds: Option<f64>,
-    /// Write the final statistics as JSON to this file at exit.
-    #[arg(long)]
-    pub stats: Option<PathBuf>,
     /// Simulated clock only: hold the clock until the planner has published a plan computed
     /// at most this many seconds ago (its planning period), so the planner's rate in simulated
     /// time does not depend on machine load. Off by default (scripted plans).
@@ -103,11 +94,13 @@ pub struct BridgeSummary {
 
 /// Runs the bridge until SIGINT/SIGTERM or `--seconds` of simulated time.
 pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
-    let path = config_path(args.config.clone());
-    let cfg = PathwiseConfig::load(path.as_deref())?;
-    let clock = args.clock.unwrap_or(cfg.sim.clock);
+    let ProcessSetup {
+        config: cfg,
+        clock,
+        names,
+        ..
+    } = args.process.setup()?;
     let mut world = AnyWorld::new(&cfg)?;
-    let names = ServiceNames::new(&args.prefix);
     let node = ipc::node("simbridge")?;
     let state_pub = ipc::sole_publisher::<RobotState>(&node, &names.state())?;
     let cmd_sub = ipc::latest_subscriber::<Command>(&node, &names.command())?;
@@ -132,7 +125,7 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
         cfg.sim.object.name,
         cfg.sim.dt,
         clock.as_str(),
-        args.prefix
+        args.process.prefix
     );
     let mut state = RobotState::default();
     let mut cmd = Command::default();
@@ -303,7 +296,7 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     summary.object_final = state.object_q[0];
     step_us.sort_by(f64::total_cmp);
     summary.step_us_p50 = step_us.get(step_us.len() / 2).copied().unwrap_or(0.0);
-    if let Some(p) = &args.stats {
+    if let Some(p) = &args.process.stats {
         std::fs::write(
             p,
             serde_json::to_string_pretty(&summary).expect("serialises"),

@@ -19,12 +19,7 @@ static ALLOCATOR: pathwise_shared::rt_alloc::RtAllocator<std::alloc::System> =
     pathwise_shared::rt_alloc::RtAllocator::new(std::alloc::System);
 
 fn main() {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    pathwise_shared::process::init_logging();
     let cli = Cli::parse();
     if let Err(e) = pathwise_simbridge::bridge::run(&cli.args) {
         eprintln!("simbridge: error: {e}");

@@ -1,10 +1,11 @@
 use super::counters::{rejection_code, rejection_name, LoopCounters, TrackerSummary};
 use crate::tracker::{TickInput, Tracker, TrackerParams};
 use pathwise_shared::clock::{monotonic_ns, sleep_until_ns, ClockMode};
-use pathwise_shared::config::{config_path, ConfigError, PathwiseConfig};
+use pathwise_shared::config::ConfigError;
 use pathwise_shared::ipc::{self, IpcError, LatestPublisher, LatestSubscriber};
 use pathwise_shared::model::{ModelError, SerialChain};
-use pathwise_shared::services::{ServiceNames, DEFAULT_PREFIX};
+use pathwise_shared::process::{ProcessArgs, ProcessSetup};
+use pathwise_shared::services::ServiceNames;
 use pathwise_shared::{Command, Header, Plan, RobotState, TrackerStats};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -14,18 +15,9 @@ use std::time::Duration;
 /// Command-line arguments of the tracker process.
 #[derive(Debug, Clone, clap::Args)]
 pub struct LowlevelArgs {
-    /// Service prefix (isolates stacks from each other).
-    #[arg(long, default_value = DEFAULT_PREFIX, env = "PATHWISE_PREFIX")]
-    pub prefix: String,
-    /// Configuration file (TOML); defaults apply to everything it leaves out.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// Clock to follow: sim (the bridge's simulated time, lock-step) or realtime.
-    #[arg(long)]
-    pub clock: Option<ClockMode>,
-    /// Write the final statistics as JSON to this file at exit.
-    #[arg(long)]
-    pub stats: Option<PathBuf>,
+    /// Prefix, configuration, clock, statistics file.
+    #[command(flatten)]
+    pub process: ProcessArgs,
     /// Stop after this many seconds of the clock (default: run until SIGINT/SIGTERM).
     #[arg(long)]
     pub seconds: Option<f64>,
@@ -212,14 +204,15 @@ impl TrackerLoop {
 
 /// Runs the tracker until SIGINT/SIGTERM (or `--seconds` of the clock).
 pub fn run(args: &LowlevelArgs) -> Result<TrackerSummary, LowlevelError> {
-    let path = config_path(args.config.clone());
-    let cfg = PathwiseConfig::load(path.as_deref())?;
-    let file = path.clone().unwrap_or_else(|| PathBuf::from("<defaults>"));
+    let ProcessSetup {
+        config: cfg,
+        file,
+        clock,
+        names,
+    } = args.process.setup()?;
     let desc = cfg.robot_description()?;
     let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)?;
     let params = TrackerParams::from_config(&cfg, &chain, &file)?;
-    let clock = args.clock.unwrap_or(cfg.sim.clock);
-    let names = ServiceNames::new(&args.prefix);
     let node = ipc::node("lowlevel")?;
     let counters = Arc::new(LoopCounters::default());
     let state_max_age_ns = (cfg.tracker.state_max_age_s * 1e9) as i64;
@@ -250,7 +243,7 @@ pub fn run(args: &LowlevelArgs) -> Result<TrackerSummary, LowlevelError> {
         chain.dof(),
         cfg.tracker.rate_hz,
         clock.as_str(),
-        args.prefix
+        args.process.prefix
     );
     let limit_ns = args.seconds.map(|s| (s * 1e9) as i64);
     match clock {
@@ -294,7 +287,7 @@ pub fn run(args: &LowlevelArgs) -> Result<TrackerSummary, LowlevelError> {
     stop.store(true, Ordering::Relaxed);
     let _ = reporter.join();
     let summary = counters.summary(clock.as_str());
-    if let Some(p) = &args.stats {
+    if let Some(p) = &args.process.stats {
         write_json(p, &summary)?;
     }
     tracing::info!(

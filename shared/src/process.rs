@@ -1,0 +1,60 @@
+//! What every stack process shares on its command line, and its logging.
+
+use crate::clock::ClockMode;
+use crate::config::{config_path, ConfigError, PathwiseConfig};
+use crate::services::{ServiceNames, DEFAULT_PREFIX};
+use std::path::PathBuf;
+
+/// The flags every stack process takes (`simbridge`, `lowlevel`, `controller`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct ProcessArgs {
+    /// Service prefix (isolates stacks from each other).
+    #[arg(long, default_value = DEFAULT_PREFIX, env = "PATHWISE_PREFIX")]
+    pub prefix: String,
+    /// Configuration file (TOML); defaults apply to everything it leaves out.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Clock to follow: sim (the bridge's simulated time, lock-step) or realtime.
+    #[arg(long)]
+    pub clock: Option<ClockMode>,
+    /// Write the final statistics as JSON to this file at exit.
+    #[arg(long)]
+    pub stats: Option<PathBuf>,
+}
+
+/// A process's resolved start-up inputs.
+pub struct ProcessSetup {
+    /// The validated configuration.
+    pub config: PathwiseConfig,
+    /// The configuration file's name for messages (`<defaults>` when none).
+    pub file: PathBuf,
+    /// The clock: the flag, else the configuration's.
+    pub clock: ClockMode,
+    /// The stack's service names.
+    pub names: ServiceNames,
+}
+
+impl ProcessArgs {
+    /// Loads and validates the configuration (`--config`, else `$PATHWISE_CONFIG`, else the
+    /// defaults) and resolves the clock and service names.
+    pub fn setup(&self) -> Result<ProcessSetup, ConfigError> {
+        let path = config_path(self.config.clone());
+        let config = PathwiseConfig::load(path.as_deref())?;
+        Ok(ProcessSetup {
+            clock: self.clock.unwrap_or(config.sim.clock),
+            file: path.unwrap_or_else(|| PathBuf::from("<defaults>")),
+            names: ServiceNames::new(&self.prefix),
+            config,
+        })
+    }
+}
+
+/// Logs to stderr, filtered by `RUST_LOG` (default `info`).
+pub fn init_logging() {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+}
