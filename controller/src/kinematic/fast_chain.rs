@@ -203,13 +203,24 @@ impl FastChain {
     /// Tip frame: `base * FK(q)`. No allocation.
     #[inline]
     pub fn forward(&self, base: &Frame, q: &[f64]) -> Frame {
+        let mut sc = [(0.0, 1.0); 16];
+        for (slot, qi) in sc.iter_mut().zip(q) {
+            *slot = qi.sin_cos();
+        }
+        self.forward_sin_cos(base, q, &sc)
+    }
+
+    /// As [`Self::forward`], with the sines and cosines of the joint values given (rollouts
+    /// update them incrementally instead of calling `sin_cos` per joint and step).
+    #[inline]
+    pub fn forward_sin_cos(&self, base: &Frame, q: &[f64], sc: &[(f64, f64)]) -> Frame {
         let mut t = *base;
         for (origin, motion) in &self.elements {
             t = origin.apply_to(&t);
             match *motion {
                 Motion::Fixed => {}
                 Motion::RevoluteZ(i) => {
-                    let (s, c) = q[i].sin_cos();
+                    let (s, c) = sc[i];
                     for row in 0..3 {
                         let x = t.r[row * 3];
                         let y = t.r[row * 3 + 1];
@@ -218,7 +229,7 @@ impl FastChain {
                     }
                 }
                 Motion::Revolute(i, a) => {
-                    let (s, c) = q[i].sin_cos();
+                    let (s, c) = sc[i];
                     let v = 1.0 - c;
                     let rot = Frame {
                         r: [

@@ -17,6 +17,26 @@ pub struct KinematicState {
     pub ee: Frame,
     /// Arm mount position in the world.
     pub mount: [f64; 3],
+    /// Sine and cosine of each arm joint and (last slot) of the base yaw, kept current by the
+    /// rollout step.
+    pub sin_cos: [(f64, f64); MAX_ARM_DOF + 1],
+}
+
+/// (sin, cos) of `a + d` from those of `a` and a small `d` (|d| <= 0.1 rad: the series is
+/// exact to 1e-12 there), without calling `sin_cos`.
+#[inline]
+fn rotate(sc: (f64, f64), d: f64) -> (f64, f64) {
+    if d.abs() > 0.1 {
+        // a large step (not a rollout step): no shortcut
+        let (s, c) = sc;
+        let (sd, cd) = d.sin_cos();
+        return (s * cd + c * sd, c * cd - s * sd);
+    }
+    let d2 = d * d;
+    let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+    let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0));
+    let (s, c) = sc;
+    (s * cd + c * sd, c * cd - s * sd)
 }
 
 /// x' = cos(theta) v, y' = sin(theta) v, theta' = omega, q' = u_arm (eq. 34). Inputs:
@@ -72,17 +92,28 @@ impl KinematicManipulator {
             q: [0.0; MAX_ARM_DOF],
             ee: Frame::IDENTITY,
             mount: [0.0; 3],
+            sin_cos: [(0.0, 1.0); MAX_ARM_DOF + 1],
         };
         s.q[..self.n].copy_from_slice(&q[..self.n]);
+        for i in 0..self.n {
+            s.sin_cos[i] = s.q[i].sin_cos();
+        }
+        s.sin_cos[MAX_ARM_DOF] = base[2].sin_cos();
         self.update_frames(&mut s);
         s
     }
 
     #[inline]
     fn update_frames(&self, s: &mut KinematicState) {
-        let base = Frame::planar(s.base[0], s.base[1], s.base[2]);
+        let (sy, cy) = s.sin_cos[MAX_ARM_DOF];
+        let base = Frame {
+            r: [cy, -sy, 0.0, sy, cy, 0.0, 0.0, 0.0, 1.0],
+            p: [s.base[0], s.base[1], 0.0],
+        };
         s.mount = base.apply(&self.mount.p);
-        s.ee = self.arm.forward(&base, &s.q[..self.n]);
+        s.ee = self
+            .arm
+            .forward_sin_cos(&base, &s.q[..self.n], &s.sin_cos[..self.n]);
     }
 }
 
@@ -96,13 +127,45 @@ impl Dynamics for KinematicManipulator {
     #[inline]
     fn step(&mut self, s: &mut KinematicState, u: &[f64], dt: f64) {
         let (v, w) = (u[0], u[1]);
-        let (sin, cos) = s.base[2].sin_cos();
+        let (sin, cos) = s.sin_cos[MAX_ARM_DOF];
         s.base[0] += cos * v * dt;
         s.base[1] += sin * v * dt;
         s.base[2] += w * dt;
+        s.sin_cos[MAX_ARM_DOF] = rotate(s.sin_cos[MAX_ARM_DOF], w * dt);
         for i in 0..self.n {
-            s.q[i] += u[2 + i] * dt;
+            let d = u[2 + i] * dt;
+            s.q[i] += d;
+            s.sin_cos[i] = rotate(s.sin_cos[i], d);
         }
         self.update_frames(s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pathwise_shared::model::RobotDescription;
+
+    #[test]
+    fn incremental_sines_match_recomputed_frames_over_a_long_rollout() {
+        let m0 = KinematicManipulator::new(
+            &RobotDescription::royal_panda(),
+            &KinematicConfig::default(),
+        )
+        .unwrap();
+        let mut m = m0.clone();
+        let q0 = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+        let mut s = m.state([0.1, -0.2, 0.3], &q0);
+        let u = [0.4, -0.5, 1.0, -1.0, 0.7, 0.3, -0.9, 1.0, 0.5];
+        for _ in 0..1000 {
+            m.step(&mut s, &u, 0.01);
+        }
+        let fresh = m0.state(s.base, &s.q[..7]);
+        for i in 0..9 {
+            assert!((s.ee.r[i] - fresh.ee.r[i]).abs() < 1e-10);
+        }
+        for i in 0..3 {
+            assert!((s.ee.p[i] - fresh.ee.p[i]).abs() < 1e-10);
+        }
     }
 }

@@ -2,7 +2,7 @@
 //! roll out in parallel, weigh with adaptive temperature, momentum update, smooth.
 
 use super::{
-    adaptive_weights, momentum_update, shift_sequence, MppiParams, RolloutNoise, SavitzkyGolay,
+    adaptive_weights, momentum_update_part, shift_sequence, MppiParams, RolloutNoise, SavitzkyGolay,
 };
 use crate::model::{Cost, Dynamics};
 use rayon::prelude::*;
@@ -367,14 +367,26 @@ impl<D: Dynamics> Mppi<D> {
         }
         adaptive_weights(&self.modified, self.p.h, &mut self.weights);
         let t_weights = Instant::now();
-        momentum_update(
-            &mut self.u,
-            &mut self.z,
-            &self.eps,
-            &self.weights,
-            self.p.alpha,
-            self.p.beta,
-        );
+        {
+            // eq. 31-32, in parallel over parts of the sequence
+            let (eps, weights) = (&self.eps, &self.weights);
+            let (alpha, beta) = (self.p.alpha, self.p.beta);
+            let part = len.div_ceil(self.p.threads).div_ceil(nu) * nu;
+            let (u, z) = (&mut self.u, &mut self.z);
+            let mut body = || {
+                u.par_chunks_mut(part)
+                    .zip(z.par_chunks_mut(part))
+                    .enumerate()
+                    .for_each(|(c, (u, z))| {
+                        momentum_update_part(u, z, eps, len, c * part, weights, alpha, beta)
+                    });
+            };
+            if self.pool.current_thread_index().is_some() {
+                body();
+            } else {
+                self.pool.install(body);
+            }
+        }
         for (i, x) in self.u.iter_mut().enumerate() {
             let d = i % nu;
             *x = x.clamp(self.p.input_min[d], self.p.input_max[d]);

@@ -41,6 +41,23 @@ pub fn momentum_update(
     beta: f64,
 ) {
     let len = u.len();
+    momentum_update_part(u, z, eps, len, 0, weights, alpha, beta);
+}
+
+/// [`momentum_update`] on the elements `offset..offset + u.len()` of sequences of `len`
+/// elements (so that disjoint parts can be updated in parallel).
+#[allow(clippy::too_many_arguments)]
+pub fn momentum_update_part(
+    u: &mut [f64],
+    z: &mut [f64],
+    eps: &[f64],
+    len: usize,
+    offset: usize,
+    weights: &[f64],
+    alpha: f64,
+    beta: f64,
+) {
+    let part = u.len();
     for zi in z.iter_mut() {
         *zi *= beta;
     }
@@ -48,7 +65,7 @@ pub fn momentum_update(
         if w == 0.0 {
             continue;
         }
-        let e = &eps[k * len..(k + 1) * len];
+        let e = &eps[k * len + offset..k * len + offset + part];
         for (zi, ei) in z.iter_mut().zip(e) {
             *zi += w * ei;
         }
