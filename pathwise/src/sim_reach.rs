@@ -113,6 +113,7 @@ struct ReachObserver {
     seq: u64,
     done_at: Option<f64>,
     planner_stats: PlannerStats,
+    last_t: f64,
 }
 
 impl ReachObserver {
@@ -146,6 +147,17 @@ impl ReachObserver {
 }
 
 impl Observer for ReachObserver {
+    fn poll(&mut self) {
+        // (re)publish the task now and then, whether or not the clock moves: a controller
+        // that starts (or restarts) late picks it up
+        if self
+            .last_publish
+            .is_none_or(|p| p.elapsed() > Duration::from_millis(100))
+        {
+            self.publish_task(self.last_t);
+        }
+    }
+
     fn observe(&mut self, t: f64, s: &RobotState, _plan: Option<&Plan>) {
         if let Some(p) = ipc::take_latest(&self.stats_sub) {
             self.planner_stats = p;
@@ -282,6 +294,7 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
         seq: 0,
         done_at: None,
         planner_stats: PlannerStats::default(),
+        last_t: 0.0,
     };
     let controller = vec![
         "controller".to_string(),
@@ -372,6 +385,9 @@ fn run_stack_until_done(
     impl Observer for Until<'_> {
         fn observe(&mut self, t: f64, s: &RobotState, p: Option<&Plan>) {
             self.0.observe(t, s, p)
+        }
+        fn poll(&mut self) {
+            self.0.poll()
         }
         fn done(&self) -> bool {
             self.0.done_at.is_some()

@@ -47,6 +47,9 @@ pub trait Observer {
     fn observe(&mut self, t_s: f64, state: &RobotState, plan: Option<&Plan>);
     /// A new tracker command sample, at `t_s` of the run's clock.
     fn observe_command(&mut self, _t_s: f64, _command: &Command) {}
+    /// Called on every pass of the launcher's loop, whether or not a state came (e.g. to keep
+    /// republishing a task a late controller must see).
+    fn poll(&mut self) {}
     /// True when the task is over and the run can stop early.
     fn done(&self) -> bool {
         false
@@ -169,6 +172,7 @@ pub fn run_stack(
                 observer.observe(t_s, &s, plan.as_ref());
             }
         }
+        observer.poll();
         if let (Some(c), Some(t)) = (ipc::take_latest(&cmd_sub), t0) {
             observer.observe_command((c.header.stamp_ns - t) as f64 * 1e-9, &c);
         }

@@ -23,6 +23,9 @@ use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
+/// Poll interval while the clock is held for the planner (a planner iteration takes
+/// milliseconds; polling faster would only take CPU from it).
+const GATE_POLL: Duration = Duration::from_micros(100);
 /// Wall time the clock waits for the planner's plan of a period before running on.
 const PLANNER_WAIT_NS: i64 = 2_000_000_000;
 /// Wall time an absent tracker is given per step to answer and rejoin lock-step.
@@ -271,7 +274,7 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
                     // deliver the current state to subscribers that joined late
                     let _ = state_pub.update_connections();
                 }
-                std::thread::sleep(Duration::from_micros(10));
+                std::thread::sleep(GATE_POLL);
             }
         }
         let t0 = monotonic_ns();

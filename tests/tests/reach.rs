@@ -74,6 +74,8 @@ fn a_target_out_of_reach_is_reported_not_chased() {
             report.to_str().unwrap(),
             "--prefix",
             &env.prefix,
+            "--wall-limit",
+            "200",
         ],
         Duration::from_secs(300),
     );

@@ -60,6 +60,11 @@ impl LowlevelError {
 const SIM_STATE_LOST_WALL_NS: i64 = 50_000_000;
 /// Poll interval of the simulated-clock loop while waiting for the next state.
 const SIM_POLL: Duration = Duration::from_micros(15);
+/// Poll interval once no state has come for [`SIM_IDLE_AFTER_NS`] (the clock is held, e.g. by
+/// the planner): polling less leaves the cores to the planner.
+const SIM_IDLE_POLL: Duration = Duration::from_micros(200);
+/// Wall time without a state after which the loop polls at [`SIM_IDLE_POLL`].
+const SIM_IDLE_AFTER_NS: i64 = 500_000;
 
 /// The ports and state of the tracker loop; one [`Self::cycle`] per tick.
 pub struct TrackerLoop {
@@ -181,7 +186,8 @@ impl TrackerLoop {
                     self.tick_and_publish(now, false);
                     self.state_wall_ns = wall;
                 }
-                std::thread::sleep(SIM_POLL);
+                let idle = self.have_state && wall - self.state_wall_ns > SIM_IDLE_AFTER_NS;
+                std::thread::sleep(if idle { SIM_IDLE_POLL } else { SIM_POLL });
                 None
             }
         }
