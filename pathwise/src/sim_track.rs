@@ -220,13 +220,24 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         &opts.run_dir,
     );
     crate::report::write(&args.common.report_path(&opts.run_dir), &report)?;
+    let (worst_joint, worst_ratio) =
+        rms.iter()
+            .zip(&tol)
+            .map(|(e, t)| e / t)
+            .enumerate()
+            .fold(
+                (0, 0.0),
+                |best, (j, r)| if r > best.1 { (j, r) } else { best },
+            );
     eprintln!(
-        "sim track: {} — {:.1} s simulated in {:.1} s; worst RMS velocity error {:.4} (tolerance {:.4}); max velocity ratio {:.3}; report {}",
+        "sim track: {} — {:.1} s simulated in {:.1} s; worst joint {} at {:.0}% of its RMS velocity tolerance ({:.4} of {:.4}); max velocity ratio {:.3}; report {}",
         if ok { "OK" } else { "FAILED" },
         outcome.sim_seconds,
         outcome.wall_seconds,
-        rms.iter().cloned().fold(0.0, f64::max),
-        tol.iter().cloned().fold(f64::MAX, f64::min),
+        chain.joint_names[worst_joint],
+        worst_ratio * 100.0,
+        rms[worst_joint],
+        tol[worst_joint],
         t.max_velocity_ratio,
         args.common.report_path(&opts.run_dir).display()
     );
