@@ -127,10 +127,19 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         .iter()
         .find(|f| f.kind == FaultKind::KillController)
         .map(|f| f.at_s);
+    let tracker_kill_at = opts
+        .faults
+        .iter()
+        .find(|f| f.kind == FaultKind::KillLowlevel)
+        .map(|f| f.at_s);
+    let first_stop = match (kill_at, tracker_kill_at) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    };
     let restart_at = opts
         .faults
         .iter()
-        .find(|f| f.kind == FaultKind::Restart && kill_at.is_some_and(|k| f.at_s > k))
+        .find(|f| f.kind == FaultKind::Restart && first_stop.is_some_and(|k| f.at_s > k))
         .map(|f| f.at_s);
     let mut obs = TrackObserver {
         n: chain.dof(),
@@ -142,7 +151,7 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         last_moving_s: 0.0,
         last_moving_joint: 0,
         scratch: [0.0; MAX_DOF],
-        stop_window: kill_at.map(|k| (k, restart_at.map(|r| r + SETTLE_S).unwrap_or(f64::MAX))),
+        stop_window: first_stop.map(|k| (k, restart_at.map(|r| r + SETTLE_S).unwrap_or(f64::MAX))),
         max_position_violation: 0.0,
         safe_stop_at: None,
         zero_command_at: None,
@@ -174,23 +183,28 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         .collect();
     let tracked = obs.samples > 100 && rms.iter().zip(&tol).all(|(r, t)| r <= t);
     let ramp = cfg.tracker.ramp_time_s;
-    let stopped_after = kill_at.map(|k| {
-        // from the kill to the last sample with any joint moving (before a restart)
+    // from a kill to the last sample with any joint moving (before a restart)
+    let rest_after = |k: f64| {
         let end = restart_at.unwrap_or(f64::MAX);
         if obs.last_moving_s > k && obs.last_moving_s < end {
             obs.last_moving_s - k
         } else {
             0.0
         }
-    });
+    };
+    let stopped_after = kill_at.map(rest_after);
     let t = outcome.tracker.clone().unwrap_or_default();
-    let safe = t.max_velocity_ratio <= 1.0 && obs.max_position_violation <= 1e-3;
+    let b = outcome.bridge.clone().unwrap_or_default();
+    let safe = t.max_velocity_ratio <= 1.0
+        && b.max_measured_velocity_ratio <= 1.0
+        && obs.max_position_violation <= 1e-3;
     let ok = tracked
         && safe
         && outcome.unexpected_exits.is_empty()
         && !outcome.timed_out
         && outcome.leftover_services.is_empty()
-        && outcome.tracker.is_some();
+        // a tracker killed by a fault writes no statistics
+        && (outcome.tracker.is_some() || tracker_kill_at.is_some());
     let report = crate::report::build(
         "sim track",
         ok,
@@ -207,6 +221,9 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
             "tracked": tracked,
             "max_position_limit_violation": obs.max_position_violation,
             "plan_stopped_at_s": kill_at,
+            "tracker_killed_at_s": tracker_kill_at,
+            "at_rest_after_tracker_kill_s": tracker_kill_at.map(rest_after),
+            "command_timeout_s": cfg.sim.command_timeout_s,
             "at_rest_after_plan_stop_s": stopped_after,
             "last_joint_to_rest": chain.joint_names.get(obs.last_moving_joint),
             "safe_stop_after_plan_stop_s": kill_at.zip(obs.safe_stop_at).map(|(k, s)| s - k),

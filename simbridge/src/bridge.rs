@@ -228,11 +228,10 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
             }
             in_watchdog = have_cmd || in_watchdog;
             summary.watchdog_steps += 1;
-            for j in 0..n {
-                velocity[j] = 0.0;
-                effort[j] = -cfg.sim.hold_damping * state.qdot[j];
-            }
+            velocity[..n].fill(0.0);
+            effort[..n].fill(0.0);
         }
+        world.set_hold((!fresh).then_some(cfg.sim.hold_damping));
         if let Some(gate) = gate_ns {
             // hold the clock until the plan of this planning period is out
             let deadline = monotonic_ns() + PLANNER_WAIT_NS;

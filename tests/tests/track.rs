@@ -81,3 +81,46 @@ fn joints_track_a_scripted_plan_and_come_to_rest_when_it_dies() {
         }
     }
 }
+
+#[test]
+fn when_the_tracker_dies_the_bridge_watchdog_brings_the_robot_to_rest() {
+    let env = test_env!("trackerdies");
+    let report = env.path("report.json");
+    let out = env.run(
+        &[
+            "sim",
+            "track",
+            "--seconds",
+            "3",
+            "--fault",
+            "kill-lowlevel@1.5s",
+            "--report",
+            report.to_str().unwrap(),
+            "--prefix",
+            &env.prefix,
+            "--wall-limit",
+            "120",
+        ],
+        Duration::from_secs(180),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r = env.report("report.json");
+    assert_eq!(r["success"], true);
+    // commands expire after 5 ms of the clock; the arm is damped, the base stopped
+    assert!(f(&r, "simbridge.watchdog_stops") >= 1.0);
+    let rest = f(&r["task"], "at_rest_after_tracker_kill_s");
+    assert!(rest <= 0.6, "at rest {rest} s after the tracker died");
+    assert!(f(&r, "simbridge.max_measured_velocity_ratio") <= 1.0);
+    assert_eq!(f(&r, "simbridge.max_position_limit_violation"), 0.0);
+    let lowlevel = r["processes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "lowlevel")
+        .unwrap();
+    assert_eq!(lowlevel["killed_by_fault"], true);
+}

@@ -197,7 +197,7 @@ pub struct SimConfig {
     /// Clock: `"sim"` (lock-step simulated time) or `"realtime"`. Default `"sim"`.
     pub clock: ClockMode,
     /// A command older than this stops the robot: base velocity zero, arm damped to rest
-    /// (s of the clock). Default 0.02.
+    /// (s of the clock). Default 0.005 (5 ticks: a torque command is meant for one tick).
     pub command_timeout_s: f64,
     /// Wall time the simulated clock waits for the tracker's answer before stepping without
     /// it (s). Default 0.2.
@@ -221,7 +221,7 @@ impl Default for SimConfig {
         Self {
             dt: 0.001,
             clock: ClockMode::Sim,
-            command_timeout_s: 0.02,
+            command_timeout_s: 0.005,
             lockstep_wait_s: 0.2,
             hold_damping: 20.0,
             hand_friction: 0.01,

@@ -40,6 +40,13 @@ impl AnyWorld {
             Self::Kinematic(w) => w.step(velocity),
         }
     }
+    /// Watchdog hold of the torque-commanded joints (see [`SimWorld::set_hold`]); the
+    /// kinematic world has none (zero velocity already holds it).
+    pub fn set_hold(&mut self, damping: Option<f64>) {
+        if let Self::Physics(w) = self {
+            w.set_hold(damping);
+        }
+    }
     /// The measured state.
     pub fn read_state(&self, s: &mut RobotState) {
         match self {

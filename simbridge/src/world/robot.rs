@@ -212,6 +212,28 @@ impl RobotSim {
         mb.update_rigid_bodies(&mut world.bodies, true);
     }
 
+    /// Sets the viscous damping of the torque-commanded joints: `Some(d)` holds the arm (rapier
+    /// integrates multibody damping implicitly, so any `d` is stable, unlike a torque -d qdot
+    /// applied explicitly to a light wrist link), `None` restores the model's damping.
+    pub fn set_hold_damping(
+        &self,
+        world: &mut PhysicsWorld,
+        desc_damping: &[f32],
+        hold: Option<f32>,
+    ) {
+        let (mb, _) = world
+            .multibody_joints
+            .get_mut(self.first_joint)
+            .expect("multibody");
+        for (i, j) in self.joints.iter().enumerate() {
+            if j.velocity_commanded {
+                continue;
+            }
+            let a = mb.link(j.link_id).expect("link").assembly_id();
+            mb.damping_mut()[a] = hold.unwrap_or(desc_damping[i]);
+        }
+    }
+
     /// Joint positions and velocities in q order.
     pub fn read(&self, world: &PhysicsWorld, q: &mut [f64], qdot: &mut [f64]) {
         let (mb, _) = world

@@ -27,6 +27,8 @@ pub struct SimWorld {
     pub chain: SerialChain,
     dof: usize,
     effort: [f64; MAX_DOF],
+    model_damping: Vec<f32>,
+    holding: bool,
 }
 
 impl SimWorld {
@@ -71,7 +73,14 @@ impl SimWorld {
             &cfg.robot.start_q,
         );
         let object = ObjectSim::build(&mut physics, &cfg.sim.object);
+        let model_damping = chain
+            .joint_names
+            .iter()
+            .map(|n| desc.joint(n).map(|j| j.damping as f32).unwrap_or(0.0))
+            .collect();
         Ok(Self {
+            model_damping,
+            holding: false,
             dof: chain.dof(),
             physics,
             robot,
@@ -101,6 +110,20 @@ impl SimWorld {
             };
         }
         self.physics.step();
+    }
+
+    /// Watchdog hold: `Some(d)` damps the torque-commanded joints to rest (and the caller
+    /// commands zero velocity and effort), `None` releases it.
+    pub fn set_hold(&mut self, damping: Option<f64>) {
+        if self.holding == damping.is_some() {
+            return;
+        }
+        self.holding = damping.is_some();
+        self.robot.set_hold_damping(
+            &mut self.physics,
+            &self.model_damping,
+            damping.map(|d| d as f32),
+        );
     }
 
     /// True when any hand collider touches any object collider.
