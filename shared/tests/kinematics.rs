@@ -160,3 +160,28 @@ fn whole_royal_panda_matches_the_k_library() {
     }
     std::fs::remove_dir_all(dir).ok();
 }
+
+#[test]
+fn a_bare_arm_on_the_generated_planar_base_matches_the_royal_panda() {
+    let arm = RobotDescription::from_urdf_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/fixtures/panda_arm.urdf"
+    ))
+    .unwrap();
+    let mount = Isometry3::translation(0.295, 0.005, 0.445);
+    let mobile = arm.on_planar_base(mount).unwrap();
+    let generated = SerialChain::new(&mobile, None, "hand_tip").unwrap();
+    let reference = SerialChain::new(&RobotDescription::royal_panda(), None, "hand_tip").unwrap();
+    assert_eq!(generated.joint_names, reference.joint_names);
+    for arm_q in configs() {
+        let mut q = vec![-0.7, 1.3, -2.0];
+        q.extend(arm_q);
+        let a = generated.forward_kinematics(&q);
+        let b = reference.forward_kinematics(&q);
+        assert!((a.translation.vector - b.translation.vector).norm() < 1e-12);
+        assert!(a.rotation.angle_to(&b.rotation) < 1e-9);
+    }
+    // a second base on top is refused, naming the clash
+    let err = mobile.on_planar_base(mount).unwrap_err().to_string();
+    assert!(err.contains("clashes"), "{err}");
+}

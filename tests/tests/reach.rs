@@ -94,3 +94,63 @@ fn a_target_out_of_reach_is_reported_not_chased() {
         "not chased until a timeout"
     );
 }
+
+#[test]
+fn a_bare_arm_urdf_made_elsewhere_reaches_on_a_generated_base() {
+    let env = test_env!("barearm");
+    let fixtures = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures");
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../config/kinematic.toml"
+    ))
+    .unwrap();
+    let cfg = base
+        .replacen(
+            "[robot]\n",
+            &format!("[robot]\nurdf = \"{fixtures}/panda_arm.urdf\"\nplanar_base = true\n"),
+            1,
+        )
+        .replacen(
+            "[kinematic]\n",
+            "[kinematic]\nbase_link = \"mobile_base_link\"\n",
+            1,
+        );
+    let cfg_path = env.path("bare_arm.toml");
+    std::fs::write(&cfg_path, cfg).unwrap();
+    let targets = env.path("targets.toml");
+    std::fs::write(
+        &targets,
+        "[[target]]\nposition = [0.75, 0.2, 0.55]\nrpy = [3.14159, 0.0, 0.0]\n\
+         [[target]]\nposition = [1.6, -0.6, 0.8]\nrpy = [3.14159, 0.0, -0.5]\n",
+    )
+    .unwrap();
+    let report = env.path("report.json");
+    let out = env.run(
+        &[
+            "sim",
+            "reach",
+            "--config",
+            cfg_path.to_str().unwrap(),
+            "--targets",
+            targets.to_str().unwrap(),
+            "--seconds",
+            "40",
+            "--report",
+            report.to_str().unwrap(),
+            "--prefix",
+            &env.prefix,
+            "--wall-limit",
+            "200",
+        ],
+        Duration::from_secs(300),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r = env.report("report.json");
+    for t in r["task"]["targets"].as_array().unwrap() {
+        assert_eq!(t["reached"], true, "{t}");
+    }
+}

@@ -71,10 +71,18 @@ impl PathwiseConfig {
     pub fn robot_description(
         &self,
     ) -> Result<crate::model::RobotDescription, crate::model::ModelError> {
-        match &self.robot.urdf {
-            Some(p) => crate::model::RobotDescription::from_urdf_file(p),
-            None => Ok(crate::model::RobotDescription::royal_panda()),
+        let desc = match &self.robot.urdf {
+            Some(p) => crate::model::RobotDescription::from_urdf_file(p)?,
+            None => crate::model::RobotDescription::royal_panda(),
+        };
+        if !self.robot.planar_base {
+            return Ok(desc);
         }
+        let m = self.robot.mount;
+        desc.on_planar_base(nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(m[0], m[1], m[2]),
+            nalgebra::UnitQuaternion::from_euler_angles(m[3], m[4], m[5]),
+        ))
     }
 }
 

@@ -24,6 +24,12 @@ pub struct RobotConfig {
     /// Start configuration of the simulated robot. Default: base at the origin, the Panda in
     /// its "ready" pose (0, -0.785, 0, -2.356, 0, 1.571, 0.785).
     pub start_q: Vec<f64>,
+    /// Mount `urdf` (a bare arm) on a generated planar base (joints `base_x`, `base_y`,
+    /// `base_yaw`, link `mobile_base_link`). Default false (the URDF has its own base).
+    pub planar_base: bool,
+    /// Where the arm sits on the generated base: x, y, z (m), then roll, pitch, yaw (rad).
+    /// Default the RoyalPanda's (0.295, 0.005, 0.445, 0, 0, 0).
+    pub mount: [f64; 6],
 }
 
 impl Default for RobotConfig {
@@ -35,6 +41,8 @@ impl Default for RobotConfig {
             velocity_joints: vec!["base_x".into(), "base_y".into(), "base_yaw".into()],
             acceleration_limits: vec![2.0, 2.0, 3.0, 15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0],
             start_q: vec![0.0, 0.0, 0.0, 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785],
+            planar_base: false,
+            mount: [0.295, 0.005, 0.445, 0.0, 0.0, 0.0],
         }
     }
 }
@@ -49,6 +57,14 @@ impl RobotConfig {
                 1e-3,
                 1e4,
             )?;
+        }
+        if let Some(v) = self.mount.iter().find(|v| !v.is_finite()) {
+            return Err(ConfigError::invalid(
+                file,
+                "robot.mount",
+                v,
+                "finite numbers",
+            ));
         }
         for (i, q) in self.start_q.iter().enumerate() {
             if !q.is_finite() {

@@ -183,6 +183,116 @@ impl RobotDescription {
             .expect("the shipped RoyalPanda URDF is valid")
     }
 
+    /// This description (a bare arm, say) mounted at `mount` on a generated holonomic base:
+    /// links `world` -> `base_x_link` -> `base_y_link` -> `mobile_base_link`, joints `base_x`,
+    /// `base_y` (prismatic, +-50 m, 1 m/s) and `base_yaw` (revolute, +-4 turns, 1.5 rad/s), and a
+    /// fixed `arm_mount` from `mobile_base_link` to the description's root. Refuses names that
+    /// clash with the generated ones.
+    pub fn on_planar_base(mut self, mount: Isometry3<f64>) -> Result<Self, ModelError> {
+        let root = self.root_link()?.to_string();
+        let links = ["world", "base_x_link", "base_y_link", "mobile_base_link"];
+        let joints = ["base_x", "base_y", "base_yaw", "arm_mount"];
+        for name in links {
+            if self.link(name).is_some() {
+                return Err(ModelError::NotATree {
+                    file: self.source.clone(),
+                    reason: format!("link '{name}' clashes with the generated planar base"),
+                });
+            }
+        }
+        for name in joints {
+            if self.joint(name).is_some() {
+                return Err(ModelError::NotATree {
+                    file: self.source.clone(),
+                    reason: format!("joint '{name}' clashes with the generated planar base"),
+                });
+            }
+        }
+        let light = |name: &str| LinkSpec {
+            name: name.to_string(),
+            mass: 1.0,
+            com: Isometry3::identity(),
+            inertia_diagonal: Vector3::new(0.01, 0.01, 0.01),
+            collisions: Vec::new(),
+        };
+        let mut base = light("mobile_base_link");
+        base.mass = 100.0;
+        base.inertia_diagonal = Vector3::new(10.0, 10.0, 15.0);
+        self.links.splice(
+            0..0,
+            [
+                light("world"),
+                light("base_x_link"),
+                light("base_y_link"),
+                base,
+            ],
+        );
+        let joint =
+            |name: &str, kind, parent: &str, child: &str, axis: Vector3<f64>, limits| JointSpec {
+                name: name.to_string(),
+                kind,
+                parent: parent.to_string(),
+                child: child.to_string(),
+                origin: Isometry3::identity(),
+                axis: Unit::new_normalize(axis),
+                limits,
+                damping: 0.0,
+            };
+        let lin = JointLimits {
+            lower: -50.0,
+            upper: 50.0,
+            velocity: 1.0,
+            effort: 1000.0,
+        };
+        let yaw = JointLimits {
+            lower: -12.566,
+            upper: 12.566,
+            velocity: 1.5,
+            effort: 500.0,
+        };
+        let mut mount_joint = joint(
+            "arm_mount",
+            JointKind::Fixed,
+            "mobile_base_link",
+            &root,
+            Vector3::z(),
+            lin,
+        );
+        mount_joint.origin = mount;
+        self.joints.splice(
+            0..0,
+            [
+                joint(
+                    "base_x",
+                    JointKind::Prismatic,
+                    "world",
+                    "base_x_link",
+                    Vector3::x(),
+                    lin,
+                ),
+                joint(
+                    "base_y",
+                    JointKind::Prismatic,
+                    "base_x_link",
+                    "base_y_link",
+                    Vector3::y(),
+                    lin,
+                ),
+                joint(
+                    "base_yaw",
+                    JointKind::Revolute,
+                    "base_y_link",
+                    "mobile_base_link",
+                    Vector3::z(),
+                    yaw,
+                ),
+                mount_joint,
+            ],
+        );
+        self.root_link()?;
+        Ok(self)
+    }
+
     /// Link by name.
     pub fn link(&self, name: &str) -> Option<&LinkSpec> {
         self.links.iter().find(|l| l.name == name)
