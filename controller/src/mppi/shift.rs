@@ -9,6 +9,17 @@ pub fn shift_sequence(seq: &mut [f64], dim: usize, dt: f64, elapsed: f64) {
     }
     let n = seq.len() / dim;
     let s = elapsed / dt;
+    let whole = s.round();
+    if (s - whole).abs() < 1e-9 {
+        // a whole number of steps (the simulated clock's planning period): move knots
+        let k = (whole as usize).min(n - 1);
+        seq.copy_within(k * dim.., 0);
+        let last = (n - 1 - k) * dim;
+        for i in (n - k)..n {
+            seq.copy_within(last..last + dim, i * dim);
+        }
+        return;
+    }
     for i in 0..n {
         // reads only knots at or after i: safe to write knot i in place, front to back
         let pos = i as f64 + s;
