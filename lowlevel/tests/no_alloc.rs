@@ -24,13 +24,11 @@ thread_local! {
     // per thread, so tests running in parallel do not count each other
     static COUNTING: Cell<bool> = const { Cell::new(false) };
     static ALLOCS: Cell<u64> = const { Cell::new(0) };
-    static LARGEST: Cell<u64> = const { Cell::new(0) };
 }
 
-fn count(size: usize) {
+fn count(_size: usize) {
     if COUNTING.with(Cell::get) {
         ALLOCS.with(|a| a.set(a.get() + 1));
-        LARGEST.with(|l| l.set(l.get().max(size as u64)));
     }
 }
 

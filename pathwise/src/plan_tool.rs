@@ -22,15 +22,9 @@ pub enum Pattern {
     Hold,
 }
 
-/// Arguments of `pathwise plan publish`.
+/// The scripted velocity profile (shared by `plan publish` and `sim track`).
 #[derive(Debug, Clone, clap::Args)]
-pub struct PlanPublishArgs {
-    /// Service prefix.
-    #[arg(long, default_value = DEFAULT_PREFIX, env = "PATHWISE_PREFIX")]
-    pub prefix: String,
-    /// Configuration file (for the robot model).
-    #[arg(long)]
-    pub config: Option<PathBuf>,
+pub struct ProfileArgs {
     /// Velocity profile.
     #[arg(long, value_enum, default_value = "sine")]
     pub pattern: Pattern,
@@ -40,6 +34,34 @@ pub struct PlanPublishArgs {
     /// Period of the profile (s).
     #[arg(long, default_value_t = 2.0)]
     pub period: f64,
+}
+
+impl ProfileArgs {
+    /// The same profile as `plan publish` flags.
+    pub fn to_flags(&self) -> Vec<String> {
+        vec![
+            "--pattern".into(),
+            format!("{:?}", self.pattern).to_lowercase(),
+            "--amplitude".into(),
+            self.amplitude.to_string(),
+            "--period".into(),
+            self.period.to_string(),
+        ]
+    }
+}
+
+/// Arguments of `pathwise plan publish`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PlanPublishArgs {
+    /// Service prefix.
+    #[arg(long, default_value = DEFAULT_PREFIX, env = "PATHWISE_PREFIX")]
+    pub prefix: String,
+    /// Configuration file (for the robot model).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// The scripted profile.
+    #[command(flatten)]
+    pub profile: ProfileArgs,
     /// Joints to move (indices, comma-separated); default all.
     #[arg(long, value_delimiter = ',')]
     pub joints: Option<Vec<usize>>,
@@ -81,15 +103,15 @@ pub fn run(args: &PlanPublishArgs) -> Result<u64, Box<dyn std::error::Error>> {
     let bad = |flag: &str, v: f64, allowed: &str| -> Box<dyn std::error::Error> {
         format!("--{flag} = {v}, allowed: {allowed}").into()
     };
-    if !(0.0..=1.0).contains(&args.amplitude) {
+    if !(0.0..=1.0).contains(&args.profile.amplitude) {
         return Err(bad(
             "amplitude",
-            args.amplitude,
+            args.profile.amplitude,
             "0 ..= 1 (fraction of the limit)",
         ));
     }
-    if !(args.period > 0.0 && args.period.is_finite()) {
-        return Err(bad("period", args.period, "> 0"));
+    if !(args.profile.period > 0.0 && args.profile.period.is_finite()) {
+        return Err(bad("period", args.profile.period, "> 0"));
     }
     if !(args.rate > 0.0 && args.rate <= 1000.0) {
         return Err(bad("rate", args.rate, "0 < rate <= 1000"));
@@ -132,9 +154,9 @@ pub fn run(args: &PlanPublishArgs) -> Result<u64, Box<dyn std::error::Error>> {
     let mut state = RobotState::default();
     tracing::info!(
         "plan tool: {:?} on joints {joints:?}, amplitude {} of the limits, period {} s",
-        args.pattern,
-        args.amplitude,
-        args.period
+        args.profile.pattern,
+        args.profile.amplitude,
+        args.profile.period
     );
     while !stop.load(Ordering::Relaxed) {
         let now = match clock {
@@ -164,9 +186,9 @@ pub fn run(args: &PlanPublishArgs) -> Result<u64, Box<dyn std::error::Error>> {
                 plan.u[k] = [0.0; pathwise_shared::MAX_DOF];
                 for &j in &joints {
                     plan.u[k][j] = pattern_value(
-                        args.pattern,
-                        args.amplitude,
-                        args.period,
+                        args.profile.pattern,
+                        args.profile.amplitude,
+                        args.profile.period,
                         chain.limits[j].velocity,
                         t,
                     );

@@ -3,7 +3,7 @@
 //! plan stops.
 
 use crate::faults::FaultKind;
-use crate::plan_tool::{pattern_value, Pattern};
+use crate::plan_tool::{pattern_value, Pattern, ProfileArgs};
 use crate::stack::{run_stack, Observer};
 use pathwise_lowlevel::tracker::{interpolate, Interpolated};
 use pathwise_shared::config::{config_path, PathwiseConfig};
@@ -26,7 +26,6 @@ struct TrackObserver {
     sum_sq: [f64; MAX_DOF],
     max_abs: [f64; MAX_DOF],
     samples: u64,
-    moving_after: Option<f64>,
     last_moving_s: f64,
     last_moving_joint: usize,
     scratch: [f64; MAX_DOF],
@@ -90,7 +89,6 @@ impl Observer for TrackObserver {
             self.sum_sq[j] += e * e;
             self.max_abs[j] = self.max_abs[j].max(e.abs());
         }
-        let _ = self.moving_after;
     }
 }
 
@@ -100,15 +98,9 @@ pub struct SimTrackArgs {
     /// Simulated seconds to run.
     #[arg(long, default_value_t = 10.0)]
     pub seconds: f64,
-    /// Velocity profile of the scripted plan.
-    #[arg(long, value_enum, default_value = "sine")]
-    pub pattern: Pattern,
-    /// Amplitude as a fraction of each joint's velocity limit.
-    #[arg(long, default_value_t = 0.15)]
-    pub amplitude: f64,
-    /// Period of the profile (s).
-    #[arg(long, default_value_t = 2.0)]
-    pub period: f64,
+    /// The scripted plan's velocity profile.
+    #[command(flatten)]
+    pub profile: ProfileArgs,
     /// Flags every `sim` command takes.
     #[command(flatten)]
     pub common: crate::cli::SimCommon,
@@ -147,7 +139,6 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         sum_sq: [0.0; MAX_DOF],
         max_abs: [0.0; MAX_DOF],
         samples: 0,
-        moving_after: None,
         last_moving_s: 0.0,
         last_moving_joint: 0,
         scratch: [0.0; MAX_DOF],
@@ -157,16 +148,8 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         zero_command_at: None,
         limits: chain.limits.clone(),
     };
-    let controller = vec![
-        "plan".to_string(),
-        "publish".into(),
-        "--pattern".into(),
-        format!("{:?}", args.pattern).to_lowercase(),
-        "--amplitude".into(),
-        args.amplitude.to_string(),
-        "--period".into(),
-        args.period.to_string(),
-    ];
+    let mut controller = vec!["plan".to_string(), "publish".into()];
+    controller.extend(args.profile.to_flags());
     let outcome = run_stack(&mut opts, controller, &mut obs)?;
     let n = chain.dof();
     let rms: Vec<f64> = (0..n)
@@ -175,7 +158,7 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
     let amplitude: Vec<f64> = chain
         .limits
         .iter()
-        .map(|l| pattern_value(Pattern::Step, args.amplitude, 1.0, l.velocity, 0.0).abs())
+        .map(|l| pattern_value(Pattern::Step, args.profile.amplitude, 1.0, l.velocity, 0.0).abs())
         .collect();
     let tol: Vec<f64> = amplitude
         .iter()
@@ -209,8 +192,8 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         "sim track",
         ok,
         json!({"object": cfg.sim.object.name, "seed": 0, "clock": opts.clock.as_str(),
-               "pattern": format!("{:?}", args.pattern).to_lowercase(),
-               "amplitude_fraction": args.amplitude, "period_s": args.period}),
+               "pattern": format!("{:?}", args.profile.pattern).to_lowercase(),
+               "amplitude_fraction": args.profile.amplitude, "period_s": args.profile.period}),
         json!({
             "kind": "track",
             "joints": chain.joint_names,

@@ -125,36 +125,3 @@ fn code(status: std::process::ExitStatus) -> i32 {
         .code()
         .unwrap_or_else(|| -status.signal().unwrap_or(0))
 }
-
-/// Files iceoryx2 keeps in shared memory and its root folder (to check for leaks).
-pub fn iceoryx2_files() -> usize {
-    let count = |dir: &str| {
-        std::fs::read_dir(dir)
-            .map(|d| {
-                d.filter_map(Result::ok)
-                    .filter(|e| e.file_name().to_string_lossy().starts_with("iox2"))
-                    .count()
-            })
-            .unwrap_or(0)
-    };
-    let walk = |dir: &str| {
-        fn rec(p: &Path) -> usize {
-            std::fs::read_dir(p)
-                .map(|d| {
-                    d.filter_map(Result::ok)
-                        .map(|e| {
-                            let p = e.path();
-                            if p.is_dir() {
-                                rec(&p)
-                            } else {
-                                1
-                            }
-                        })
-                        .sum()
-                })
-                .unwrap_or(0)
-        }
-        rec(Path::new(dir))
-    };
-    count("/dev/shm") + walk("/tmp/iceoryx2")
-}

@@ -72,17 +72,33 @@ impl TestEnv {
         }
     }
 
+    /// `pathwise sim <args>` with this test's prefix, a wall-clock limit of `wall_limit_s`
+    /// (the command's own, with a margin for the test's) and a report in the scratch folder;
+    /// returns the process output and the parsed report (`Null` when none was written).
+    pub fn sim(&self, args: &[&str], wall_limit_s: u64) -> (Output, serde_json::Value) {
+        let report = self.path("report.json");
+        let limit = wall_limit_s.to_string();
+        let mut all = vec!["sim"];
+        all.extend_from_slice(args);
+        all.extend([
+            "--report",
+            report.to_str().expect("utf-8 path"),
+            "--prefix",
+            &self.prefix,
+            "--wall-limit",
+            &limit,
+        ]);
+        let out = self.run(&all, Duration::from_secs(wall_limit_s + 60));
+        let value = std::fs::read_to_string(&report)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .unwrap_or(serde_json::Value::Null);
+        (out, value)
+    }
+
     /// Path of a file in the scratch folder.
     pub fn path(&self, name: &str) -> PathBuf {
         self.dir.join(name)
-    }
-
-    /// Reads a JSON report.
-    pub fn report(&self, name: &str) -> serde_json::Value {
-        let p = self.path(name);
-        let text = std::fs::read_to_string(&p)
-            .unwrap_or_else(|e| panic!("cannot read report {}: {e}", p.display()));
-        serde_json::from_str(&text).expect("report is JSON")
     }
 }
 

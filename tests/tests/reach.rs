@@ -3,30 +3,13 @@
 //! around the robot (ahead, right, behind, left), each within 2 cm and 0.05 rad.
 
 use pathwise_tests::{f, test_env};
-use std::time::Duration;
 
 #[test]
 fn the_end_effector_visits_targets_all_around_the_robot() {
     let env = test_env!("reach");
-    let report = env.path("report.json");
-    let out = env.run(
-        &[
-            "sim",
-            "reach",
-            "--seconds",
-            "90",
-            "--report",
-            report.to_str().unwrap(),
-            "--prefix",
-            &env.prefix,
-            "--wall-limit",
-            "400",
-        ],
-        Duration::from_secs(480),
-    );
+    let (out, r) = env.sim(&["reach", "--seconds", "90"], 400);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "sim reach failed:\n{stderr}");
-    let r = env.report("report.json");
     assert_eq!(r["command"], "sim reach");
     assert_eq!(r["success"], true);
     let targets = r["task"]["targets"].as_array().unwrap();
@@ -61,30 +44,21 @@ fn a_target_out_of_reach_is_reported_not_chased() {
          [[target]]\nposition = [0.75, 0.2, 0.55]\nrpy = [3.14159, 0.0, 0.0]\n",
     )
     .unwrap();
-    let report = env.path("report.json");
-    let out = env.run(
+    let (out, r) = env.sim(
         &[
-            "sim",
             "reach",
             "--targets",
             targets.to_str().unwrap(),
             "--seconds",
             "40",
-            "--report",
-            report.to_str().unwrap(),
-            "--prefix",
-            &env.prefix,
-            "--wall-limit",
-            "200",
         ],
-        Duration::from_secs(300),
+        200,
     );
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let r = env.report("report.json");
     let t = r["task"]["targets"].as_array().unwrap();
     assert_eq!(t[0]["unreachable"], true);
     assert_eq!(t[0]["reached"], false);
@@ -124,10 +98,8 @@ fn a_bare_arm_urdf_made_elsewhere_reaches_on_a_generated_base() {
          [[target]]\nposition = [1.6, -0.6, 0.8]\nrpy = [3.14159, 0.0, -0.5]\n",
     )
     .unwrap();
-    let report = env.path("report.json");
-    let out = env.run(
+    let (out, r) = env.sim(
         &[
-            "sim",
             "reach",
             "--config",
             cfg_path.to_str().unwrap(),
@@ -135,21 +107,14 @@ fn a_bare_arm_urdf_made_elsewhere_reaches_on_a_generated_base() {
             targets.to_str().unwrap(),
             "--seconds",
             "40",
-            "--report",
-            report.to_str().unwrap(),
-            "--prefix",
-            &env.prefix,
-            "--wall-limit",
-            "200",
         ],
-        Duration::from_secs(300),
+        200,
     );
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let r = env.report("report.json");
     for t in r["task"]["targets"].as_array().unwrap() {
         assert_eq!(t["reached"], true, "{t}");
     }

@@ -3,32 +3,16 @@
 //! never exceeding a limit.
 
 use pathwise_tests::{f, test_env};
-use std::time::Duration;
 
 #[test]
 fn joints_track_a_scripted_plan_and_come_to_rest_when_it_dies() {
     let env = test_env!("track");
-    let report = env.path("report.json");
-    let out = env.run(
-        &[
-            "sim",
-            "track",
-            "--seconds",
-            "5",
-            "--fault",
-            "kill-controller@3s",
-            "--report",
-            report.to_str().unwrap(),
-            "--prefix",
-            &env.prefix,
-            "--wall-limit",
-            "120",
-        ],
-        Duration::from_secs(180),
+    let (out, r) = env.sim(
+        &["track", "--seconds", "5", "--fault", "kill-controller@3s"],
+        120,
     );
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "sim track failed:\n{stderr}");
-    let r = env.report("report.json");
     assert_eq!(r["command"], "sim track");
     assert_eq!(r["success"], true);
     assert!(f(&r, "sim_seconds") >= 5.0);
@@ -85,30 +69,15 @@ fn joints_track_a_scripted_plan_and_come_to_rest_when_it_dies() {
 #[test]
 fn when_the_tracker_dies_the_bridge_watchdog_brings_the_robot_to_rest() {
     let env = test_env!("trackerdies");
-    let report = env.path("report.json");
-    let out = env.run(
-        &[
-            "sim",
-            "track",
-            "--seconds",
-            "3",
-            "--fault",
-            "kill-lowlevel@1.5s",
-            "--report",
-            report.to_str().unwrap(),
-            "--prefix",
-            &env.prefix,
-            "--wall-limit",
-            "120",
-        ],
-        Duration::from_secs(180),
+    let (out, r) = env.sim(
+        &["track", "--seconds", "3", "--fault", "kill-lowlevel@1.5s"],
+        120,
     );
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let r = env.report("report.json");
     assert_eq!(r["success"], true);
     // commands expire after 5 ms of the clock; the arm is damped, the base stopped
     assert!(f(&r, "simbridge.watchdog_stops") >= 1.0);

@@ -1,5 +1,5 @@
 use super::{JointKind, JointLimits, ModelError, RobotDescription};
-use nalgebra::{DVector, Isometry3, Matrix6xX, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix6xX, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// One element of a serial chain: a fixed transform followed by an optional 1-DOF motion.
 #[derive(Debug, Clone, PartialEq)]
@@ -168,10 +168,5 @@ impl SerialChain {
     /// True if every entry of `q` is within its joint's position limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
         q.iter().zip(&self.limits).all(|(q, l)| l.contains(*q))
-    }
-
-    /// q as a DVector (convenience for tools).
-    pub fn to_dvector(q: &[f64]) -> DVector<f64> {
-        DVector::from_column_slice(q)
     }
 }

@@ -1,4 +1,4 @@
-use super::convert::{vector, x_to};
+use super::convert::x_to;
 use super::robot::{OBJECT_GROUP, ROBOT_GROUP};
 use pathwise_shared::config::{ObjectConfig, ObjectKind};
 use rapier3d::prelude::*;
@@ -96,7 +96,6 @@ impl ObjectSim {
         for d in mb.damping_mut().iter_mut() {
             *d = cfg.damping as f32;
         }
-        let _ = vector; // (conversion helper shared with the robot)
         Self {
             config: cfg.clone(),
             panel,
