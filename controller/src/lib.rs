@@ -7,6 +7,7 @@
 
 pub mod costs;
 pub mod kinematic;
+pub mod manipulation;
 pub mod model;
 pub mod mppi;
 pub mod process;

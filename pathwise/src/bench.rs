@@ -29,9 +29,13 @@ pub enum BenchCommand {
 /// Arguments of `bench rollouts`.
 #[derive(Debug, clap::Args)]
 pub struct RolloutBenchArgs {
-    /// Rollout model: kinematic.
+    /// Rollout model: kinematic (target reaching), reduced or rapier (manipulation, from a
+    /// state in contact with the handle).
     #[arg(long, default_value = "kinematic")]
     pub model: String,
+    /// Object of the manipulation models (from the catalogue).
+    #[arg(long, default_value = "door")]
+    pub object: String,
     /// Rollouts per iteration.
     #[arg(long, default_value_t = 200)]
     pub rollouts: usize,
@@ -200,34 +204,122 @@ fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
 
 fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
     use pathwise_controller::kinematic::KinematicManipulator;
-    use pathwise_controller::mppi::Mppi;
+    use pathwise_controller::manipulation::{
+        in_contact_configuration, ManipulationCost, Phase, RapierManipulation,
+    };
+    use pathwise_controller::process::ManipulationProblem;
     use pathwise_controller::reach::ReachTaskCost;
-    use pathwise_shared::config::PathwiseConfig;
-    if a.model != "kinematic" {
-        return Err(format!("--model {}: allowed: kinematic", a.model));
+    use pathwise_shared::config::{object_catalogue, PathwiseConfig};
+    use pathwise_shared::model::SerialChain;
+    let err = |e: &dyn std::fmt::Display| e.to_string();
+    let kinematic = a.model == "kinematic";
+    if !["kinematic", "reduced", "rapier"].contains(&a.model.as_str()) {
+        return Err(format!(
+            "--model {}: allowed: kinematic, reduced, rapier",
+            a.model
+        ));
     }
-    let cfg = PathwiseConfig::from_toml_str(
-        crate::sim_reach::KINEMATIC_TOML,
-        "config/kinematic.toml".as_ref(),
-    )
-    .map_err(|e| e.to_string())?;
+    let mut cfg = if kinematic {
+        PathwiseConfig::from_toml_str(
+            crate::sim_reach::KINEMATIC_TOML,
+            "config/kinematic.toml".as_ref(),
+        )
+        .map_err(|e| err(&e))?
+    } else {
+        PathwiseConfig::default()
+    };
     let mut params = cfg.planner.clone();
     params.rollouts = a.rollouts;
     params.threads = a.threads;
     params.horizon_s = a.horizon_steps as f64 * params.dt;
-    let desc = cfg.robot_description().map_err(|e| e.to_string())?;
-    let model = KinematicManipulator::new(&desc, &cfg.kinematic).map_err(|e| e.to_string())?;
+    let desc = cfg.robot_description().map_err(|e| err(&e))?;
+    let mut extra = json!({});
+    let (times, stages) = if kinematic {
+        let model = KinematicManipulator::new(&desc, &cfg.kinematic).map_err(|e| err(&e))?;
+        let mut cost = ReachTaskCost::new(&cfg.reach, &model);
+        // a target 1 m ahead and to the left, pointing down: base and arm both have to move
+        cost.set_target([1.2, 0.6, 0.6], [1.0, 0.0, 0.0, 0.0]);
+        let x0 = model.state([0.0; 3], &cfg.robot.start_q[3..]);
+        time_iterations(params, model, x0, cost, a.seconds)?
+    } else {
+        let cat = object_catalogue(None).map_err(|e| err(&e))?;
+        cfg.sim.object = cat
+            .into_iter()
+            .find(|o| o.name == a.object)
+            .ok_or_else(|| format!("--object {}: not in the catalogue", a.object))?;
+        let robot = KinematicManipulator::holonomic(&desc, &cfg.kinematic).map_err(|e| err(&e))?;
+        let reduced =
+            ManipulationProblem::reduced_model(&cfg, &desc, robot.clone()).map_err(|e| err(&e))?;
+        // from a state in contact with the handle, the object a third of the way open
+        let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
+            .map_err(|e| err(&e))?;
+        let o = &reduced.object;
+        let oq = o.limits[0] + (o.target - o.limits[0]) / 3.0;
+        let q = in_contact_configuration(&chain, &cfg.robot.start_q, o, oq)
+            .ok_or("no configuration reaches the handle of this object")?;
+        let x0 = reduced.state(robot.state([q[0], q[1], q[2]], &q[3..]), oq, 0.0);
+        let mut depth = f64::NEG_INFINITY;
+        reduced.contacts(&x0.robot.ee, &o.motion(oq), |c| depth = depth.max(c.depth));
+        extra = json!({"object": a.object, "object_q": oq, "start_contact_depth_m": depth});
+        let mut cost = ManipulationCost::new(&cfg.manipulation, o.clone(), &robot);
+        cost.phase = Phase::Manipulate;
+        if a.model == "reduced" {
+            time_iterations(params, reduced, x0, cost, a.seconds)?
+        } else {
+            let rapier = RapierManipulation::new(&reduced, &cfg).map_err(|e| err(&e))?;
+            time_iterations(params, rapier, x0, cost, a.seconds)?
+        }
+    };
+    let stage_median = |i: usize| {
+        let mut v: Vec<f64> = stages.iter().map(|s| s[i]).collect();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let mut sorted = times.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    let steps = (a.rollouts * a.horizon_steps) as f64;
+    let mut out = json!({
+        "model": a.model,
+        "rollouts": a.rollouts,
+        "horizon": a.horizon_steps,
+        "threads": a.threads,
+        "iterations": times.len(),
+        "iteration_ms_median": median,
+        "rate_hz_median": 1e3 / median,
+        "rollout_steps_per_s": steps / (median * 1e-3),
+        "stage_us_median": {"shift": stage_median(0), "rollout": stage_median(1),
+                            "weights": stage_median(2), "update": stage_median(3),
+                            "filter": stage_median(4)},
+    });
+    if let (Some(o), Some(e)) = (out.as_object_mut(), extra.as_object()) {
+        o.extend(e.clone());
+    }
+    println!("{out}");
+    Ok(0)
+}
+
+/// Full planner iterations of `model` from `x0` under `cost` for `seconds` (after 20 warm-up
+/// iterations), inside the solver's pool: per-iteration wall times (ms) and stage times (us).
+type Timings = (Vec<f64>, Vec<[f64; 5]>);
+
+fn time_iterations<D, C>(
+    params: pathwise_controller::mppi::MppiParams,
+    model: D,
+    x0: D::State,
+    cost: C,
+    seconds: f64,
+) -> Result<Timings, String>
+where
+    D: pathwise_controller::model::Dynamics + Clone + 'static,
+    C: pathwise_controller::model::Cost<D::State> + Send,
+{
+    use pathwise_controller::mppi::Mppi;
     params
-        .validate("<bench>".as_ref(), 2 + model.arm_dof())
+        .validate("<bench>".as_ref(), model.input_dim())
         .map_err(|e| e.to_string())?;
-    let mut cost = ReachTaskCost::new(&cfg.reach, &model);
-    // a target 1 m ahead and to the left, pointing down: base and arm both have to move
-    cost.set_target([1.2, 0.6, 0.6], [1.0, 0.0, 0.0, 0.0]);
-    let x0 = model.state([0.0; 3], &cfg.robot.start_q[3..]);
-    let proto = model.clone();
-    let mut mppi = Mppi::new(params.clone(), move || proto.clone());
-    let seconds = a.seconds;
-    let times = mppi.with_pool(move |m| {
+    let mut mppi = Mppi::new(params, move || model.clone());
+    Ok(mppi.with_pool(move |m| {
         let mut t = 0.0;
         for _ in 0..20 {
             m.iterate(&x0, t, &cost);
@@ -251,32 +343,5 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
             t += 0.01;
         }
         (times, stages)
-    });
-    let (times, stages) = times;
-    let stage_median = |i: usize| {
-        let mut v: Vec<f64> = stages.iter().map(|s| s[i]).collect();
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    let mut sorted = times.clone();
-    sorted.sort_by(f64::total_cmp);
-    let median = sorted[sorted.len() / 2];
-    let steps = (a.rollouts * a.horizon_steps) as f64;
-    println!(
-        "{}",
-        json!({
-            "model": a.model,
-            "rollouts": a.rollouts,
-            "horizon": a.horizon_steps,
-            "threads": a.threads,
-            "iterations": times.len(),
-            "iteration_ms_median": median,
-            "rate_hz_median": 1e3 / median,
-            "rollout_steps_per_s": steps / (median * 1e-3),
-            "stage_us_median": {"shift": stage_median(0), "rollout": stage_median(1),
-                                "weights": stage_median(2), "update": stage_median(3),
-                                "filter": stage_median(4)},
-        })
-    );
-    Ok(0)
+    }))
 }

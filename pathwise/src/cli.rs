@@ -50,6 +50,9 @@ pub enum SimCommand {
     /// Bridge, tracker and controller: the end effector visits a sequence of target poses
     /// (kinematic mobile manipulator, paper eq. 34).
     Reach(crate::sim_reach::SimReachArgs),
+    /// Bridge, tracker and controller: the 10-DOF robot opens an articulated object through
+    /// contact (door, shelf_door, dishwasher, microwave, drawer).
+    Door(crate::sim_door::SimDoorArgs),
 }
 
 /// `pathwise plan ...`

@@ -10,6 +10,7 @@ pub mod faults;
 pub mod inspect;
 pub mod plan_tool;
 pub mod report;
+pub mod sim_door;
 pub mod sim_reach;
 pub mod sim_track;
 pub mod stack;
@@ -53,6 +54,7 @@ pub fn main_entry() -> ! {
         },
         Commands::Sim(SimCommand::Track(a)) => exit_of(sim_track::run(a)),
         Commands::Sim(SimCommand::Reach(a)) => exit_of(sim_reach::run(a)),
+        Commands::Sim(SimCommand::Door(a)) => exit_of(sim_door::run(a)),
         Commands::Controller(a) => match pathwise_controller::process::run(a) {
             Ok(_) => 0,
             Err(e) => {

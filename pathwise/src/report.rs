@@ -80,3 +80,25 @@ pub fn write(path: &Path, report: &Value) -> Result<(), String> {
     )
     .map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
+
+/// The report's `planner` section from the controller's summary.
+pub fn planner_json(
+    c: &pathwise_controller::process::ControllerSummary,
+    available: bool,
+    sim_rate_hz: f64,
+) -> Value {
+    json!({
+        "model": c.model,
+        "iterations": c.iterations,
+        "rollouts": c.rollouts,
+        "horizon_steps": c.horizon_steps,
+        "threads": c.threads,
+        "rate_hz": {"p50": c.rate_hz_p50, "min": if c.iteration_ms[2] > 0.0 { 1e3 / c.iteration_ms[2] } else { 0.0 }},
+        "iteration_ms": {"p50": c.iteration_ms[0], "p99": c.iteration_ms[1], "max": c.iteration_ms[2]},
+        "stage_us_p50": {"shift": c.stage_us_p50[0], "rollout": c.stage_us_p50[1],
+                         "weights": c.stage_us_p50[2], "update": c.stage_us_p50[3],
+                         "filter": c.stage_us_p50[4]},
+        "sim_rate_hz": sim_rate_hz,
+        "stats_available": available,
+    })
+}

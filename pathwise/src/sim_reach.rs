@@ -298,6 +298,8 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
     };
     let controller = vec![
         "controller".to_string(),
+        "--task".into(),
+        "reach".into(),
         "--stats".into(),
         controller_stats.display().to_string(),
     ];
@@ -341,20 +343,7 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
             "unreachable": obs.results.iter().filter(|r| r.unreachable).count(),
             "sequence_done_s": obs.done_at,
         }),
-        json!({
-            "model": "kinematic",
-            "iterations": c.iterations,
-            "rollouts": c.rollouts,
-            "horizon_steps": c.horizon_steps,
-            "threads": c.threads,
-            "rate_hz": {"p50": c.rate_hz_p50, "min": if c.iteration_ms[2] > 0.0 { 1e3 / c.iteration_ms[2] } else { 0.0 }},
-            "iteration_ms": {"p50": c.iteration_ms[0], "p99": c.iteration_ms[1], "max": c.iteration_ms[2]},
-            "stage_us_p50": {"shift": c.stage_us_p50[0], "rollout": c.stage_us_p50[1],
-                             "weights": c.stage_us_p50[2], "update": c.stage_us_p50[3],
-                             "filter": c.stage_us_p50[4]},
-            "sim_rate_hz": cfg.kinematic.sim_rate_hz,
-            "stats_available": ctl.is_some(),
-        }),
+        crate::report::planner_json(&c, ctl.is_some(), cfg.kinematic.sim_rate_hz),
         &outcome,
         &opts.run_dir,
     );

@@ -17,5 +17,6 @@ pub mod rt_alloc;
 pub mod services;
 
 pub use messages::{
-    Command, Header, Plan, PlannerStats, RobotState, Task, TrackerStats, MAX_DOF, MAX_KNOTS,
+    Command, Disturbance, Header, Plan, PlannerStats, RobotState, Task, TrackerStats, MAX_DOF,
+    MAX_KNOTS,
 };

@@ -41,6 +41,10 @@ impl ServiceNames {
     pub fn planner_stats(&self) -> String {
         format!("{}/planner_stats", self.prefix)
     }
+    /// Pushes on the simulated robot (simbridge only).
+    pub fn disturbance(&self) -> String {
+        format!("{}/disturbance", self.prefix)
+    }
     /// Tracker statistics.
     pub fn tracker_stats(&self) -> String {
         format!("{}/tracker_stats", self.prefix)

@@ -17,7 +17,7 @@ use pathwise_shared::clock::{monotonic_ns, sleep_until_ns, ClockMode};
 use pathwise_shared::config::ConfigError;
 use pathwise_shared::ipc::{self, IpcError};
 use pathwise_shared::process::{ProcessArgs, ProcessSetup};
-use pathwise_shared::{Command, Header, Plan, RobotState, MAX_DOF};
+use pathwise_shared::{Command, Disturbance, Header, Plan, RobotState, MAX_DOF};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
@@ -91,6 +91,9 @@ pub struct BridgeSummary {
     pub max_position_limit_violation: f64,
     /// Final object configuration.
     pub object_final: f64,
+    /// Disturbances applied.
+    #[serde(default)]
+    pub pushes: u64,
     /// Median physics step time (us).
     pub step_us_p50: f64,
 }
@@ -108,6 +111,8 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     let state_pub = ipc::sole_publisher::<RobotState>(&node, &names.state())?;
     let cmd_sub = ipc::latest_subscriber::<Command>(&node, &names.command())?;
     let plan_sub = ipc::latest_subscriber::<Plan>(&node, &names.plan())?;
+    let push_sub = ipc::latest_subscriber::<Disturbance>(&node, &names.disturbance())?;
+    let mut last_push = (0u64, 0u64);
     let gate_ns = args
         .planner_gate
         .filter(|_| clock == ClockMode::Sim)
@@ -274,6 +279,30 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
                     let _ = state_pub.update_connections();
                 }
                 std::thread::sleep(GATE_POLL);
+            }
+        }
+        if let Some(d) = ipc::take_latest(&push_sub) {
+            let id = (d.header.producer_id, d.header.seq);
+            let finite = d.force.iter().all(|f| f.is_finite() && f.abs() <= 1e4);
+            if id != last_push && finite && d.duration_ns > 0 {
+                last_push = id;
+                let steps = (d.duration_ns / dt_ns.max(1)).max(1) as u64;
+                tracing::info!(
+                    "simbridge: pushing the hand with ({:.0}, {:.0}, {:.0}) N for {} steps",
+                    d.force[0],
+                    d.force[1],
+                    d.force[2],
+                    steps
+                );
+                summary.pushes += 1;
+                world.push_hand(d.force, steps);
+            } else if id != last_push {
+                last_push = id;
+                tracing::warn!(
+                    "simbridge: rejected a disturbance (force {:?}, duration {} ns)",
+                    d.force,
+                    d.duration_ns
+                );
             }
         }
         let t0 = monotonic_ns();

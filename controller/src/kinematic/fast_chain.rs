@@ -61,6 +61,22 @@ impl Frame {
         ]
     }
 
+    /// The inverse of this rigid transform.
+    #[inline]
+    pub fn inverse_rigid(&self) -> Frame {
+        let a = &self.r;
+        let r = [a[0], a[3], a[6], a[1], a[4], a[7], a[2], a[5], a[8]];
+        let p = self.p;
+        Frame {
+            r,
+            p: [
+                -(r[0] * p[0] + r[1] * p[1] + r[2] * p[2]),
+                -(r[3] * p[0] + r[4] * p[1] + r[5] * p[2]),
+                -(r[6] * p[0] + r[7] * p[1] + r[8] * p[2]),
+            ],
+        }
+    }
+
     /// self * other.
     #[inline]
     pub fn mul(&self, o: &Frame) -> Frame {

@@ -40,9 +40,11 @@ fn rotate(sc: (f64, f64), d: f64) -> (f64, f64) {
 }
 
 /// x' = cos(theta) v, y' = sin(theta) v, theta' = omega, q' = u_arm (eq. 34). Inputs:
-/// [v, omega, arm joint velocities...].
+/// [v, omega, arm joint velocities...]. A holonomic base ([`Self::holonomic`]) takes world
+/// velocities instead: [x', y', theta', arm joint velocities...].
 #[derive(Debug, Clone)]
 pub struct KinematicManipulator {
+    holonomic: bool,
     arm: FastChain,
     mount: Frame,
     n: usize,
@@ -72,12 +74,31 @@ impl KinematicManipulator {
         }
         let mount = Frame::from_isometry(&mount_chain.forward_kinematics(&[]));
         Ok(Self {
+            holonomic: false,
             arm: FastChain::with_prefix(&arm, &mount),
             mount,
             n,
             arm_joints: arm.joint_names.clone(),
             limits: arm.limits.clone(),
         })
+    }
+
+    /// The same arm on a holonomic base (the RoyalPanda's Ridgeback): inputs are the base's
+    /// world velocities x', y', theta' and the arm's joint velocities.
+    pub fn holonomic(desc: &RobotDescription, cfg: &KinematicConfig) -> Result<Self, ModelError> {
+        Ok(Self {
+            holonomic: true,
+            ..Self::new(desc, cfg)?
+        })
+    }
+
+    /// Number of base inputs: 2 (v, omega) or 3 (holonomic x', y', theta').
+    pub fn base_inputs(&self) -> usize {
+        if self.holonomic {
+            3
+        } else {
+            2
+        }
     }
 
     /// Arm joints.
@@ -121,19 +142,26 @@ impl Dynamics for KinematicManipulator {
     type State = KinematicState;
 
     fn input_dim(&self) -> usize {
-        2 + self.n
+        self.base_inputs() + self.n
     }
 
     #[inline]
     fn step(&mut self, s: &mut KinematicState, u: &[f64], dt: f64) {
-        let (v, w) = (u[0], u[1]);
-        let (sin, cos) = s.sin_cos[MAX_ARM_DOF];
-        s.base[0] += cos * v * dt;
-        s.base[1] += sin * v * dt;
+        let w = if self.holonomic {
+            s.base[0] += u[0] * dt;
+            s.base[1] += u[1] * dt;
+            u[2]
+        } else {
+            let (sin, cos) = s.sin_cos[MAX_ARM_DOF];
+            s.base[0] += cos * u[0] * dt;
+            s.base[1] += sin * u[0] * dt;
+            u[1]
+        };
         s.base[2] += w * dt;
         s.sin_cos[MAX_ARM_DOF] = rotate(s.sin_cos[MAX_ARM_DOF], w * dt);
+        let b = self.base_inputs();
         for i in 0..self.n {
-            let d = u[2 + i] * dt;
+            let d = u[b + i] * dt;
             s.q[i] += d;
             s.sin_cos[i] = rotate(s.sin_cos[i], d);
         }

@@ -3,12 +3,14 @@
 //! allowed range.
 
 mod error;
+mod manipulation;
 mod object;
 mod planner;
 mod sections;
 
 pub use error::ConfigError;
-pub use object::{ObjectConfig, ObjectKind};
+pub use manipulation::{ManipulationConfig, ManipulationModelKind};
+pub use object::{object_catalogue, ObjectConfig, ObjectKind, OBJECTS_TOML};
 pub use planner::{KinematicConfig, MppiParams, ParamsError, ReachConfig};
 pub use sections::{RobotConfig, SimConfig, SimModel, TrackerConfig};
 
@@ -31,6 +33,8 @@ pub struct PathwiseConfig {
     pub kinematic: KinematicConfig,
     /// The target-reaching task's costs.
     pub reach: ReachConfig,
+    /// The manipulation task: rollout model, phased costs.
+    pub manipulation: ManipulationConfig,
 }
 
 impl PathwiseConfig {
@@ -64,6 +68,7 @@ impl PathwiseConfig {
         self.tracker.validate(file)?;
         self.kinematic.validate(file)?;
         self.reach.validate(file)?;
+        self.manipulation.validate(file)?;
         self.sim.validate(file)
     }
 

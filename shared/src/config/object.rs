@@ -36,15 +36,31 @@ pub struct ObjectConfig {
     pub panel_size: [f64; 3],
     /// Panel centre relative to the joint origin (m). Default (0, 0.35, 0.75).
     pub panel_offset: [f64; 3],
-    /// Handle bar extents (m). Default 0.02 x 0.02 x 0.20 (a vertical bar).
+    /// Handle bar extents (m). Default 0.02 x 0.02 x 0.30 (a vertical bar).
     pub handle_size: [f64; 3],
-    /// Handle centre relative to the joint origin (m). Default (-0.07, 0.62, 0.75): 5 cm clear
+    /// Handle centre relative to the joint origin (m). Default (-0.09, 0.675, 0.75): 7 cm clear
     /// of the panel's face towards the robot, near the free edge.
     pub handle_offset: [f64; 3],
     /// Target configuration of the task. Default 1.57 rad.
     pub target: f64,
     /// Success tolerance on the configuration. Default 0.05 rad.
     pub tolerance: f64,
+    /// Joint spring towards the lower limit (Nm/rad or N/m), e.g. a dishwasher door's
+    /// counterbalance. Default 0.
+    pub spring: f64,
+    /// Grasp point: where the tip of the finger goes, relative to the handle centre, in the
+    /// object's axes at configuration zero (m). Default (0.045, -0.035, 0): in the gap behind
+    /// the bar, 3.5 cm past it.
+    pub grasp_offset: [f64; 3],
+    /// Direction the finger points at the grasp (unit, object axes at zero): across the bar,
+    /// parallel to the panel. Default (0, -1, 0) (towards the hinge).
+    pub grasp_direction: [f64; 3],
+    /// Direction the hook points at the grasp (unit, perpendicular to `grasp_direction`):
+    /// along the bar, so that it slides in without touching it. Default (0, 0, 1).
+    pub hook_direction: [f64; 3],
+    /// Pre-grasp: the tip first goes here relative to the grasp point (object axes at zero),
+    /// outside the gap, then slides in. Default (0, 0.16, 0).
+    pub approach_offset: [f64; 3],
 }
 
 impl Default for ObjectConfig {
@@ -59,25 +75,67 @@ impl Default for ObjectConfig {
             panel_mass: 5.8,
             panel_size: [0.02, 0.70, 0.90],
             panel_offset: [0.0, 0.35, 0.75],
-            handle_size: [0.02, 0.02, 0.20],
-            handle_offset: [-0.07, 0.62, 0.75],
+            handle_size: [0.02, 0.02, 0.30],
+            handle_offset: [-0.09, 0.675, 0.75],
             target: 1.57,
             tolerance: 0.05,
+            spring: 0.0,
+            grasp_offset: [0.045, -0.035, 0.0],
+            grasp_direction: [0.0, -1.0, 0.0],
+            hook_direction: [0.0, 0.0, 1.0],
+            approach_offset: [0.0, 0.16, 0.0],
         }
     }
 }
 
 impl ObjectConfig {
+    /// The unit joint axis.
+    pub fn axis(&self) -> [f64; 3] {
+        unit(self.joint_axis)
+    }
+
     pub(crate) fn validate(&self, file: &Path) -> Result<(), ConfigError> {
-        let n = (self.joint_axis.iter().map(|a| a * a).sum::<f64>()).sqrt();
-        if !(n.is_finite() && n > 1e-9) {
+        for (key, v) in [
+            ("joint_axis", self.joint_axis),
+            ("grasp_direction", self.grasp_direction),
+            ("hook_direction", self.hook_direction),
+        ] {
+            let n = (v.iter().map(|a| a * a).sum::<f64>()).sqrt();
+            if !(n.is_finite() && n > 1e-9) {
+                return Err(ConfigError::invalid(
+                    file,
+                    format!("sim.object.{key}"),
+                    v,
+                    "a finite non-zero vector",
+                ));
+            }
+        }
+        let (g, h) = (unit(self.grasp_direction), unit(self.hook_direction));
+        if (g[0] * h[0] + g[1] * h[1] + g[2] * h[2]).abs() > 1e-3 {
             return Err(ConfigError::invalid(
                 file,
-                "sim.object.joint_axis",
-                self.joint_axis,
-                "a finite non-zero vector",
+                "sim.object.hook_direction",
+                self.hook_direction,
+                "a direction perpendicular to sim.object.grasp_direction",
             ));
         }
+        for (key, v) in [
+            ("joint_position", self.joint_position),
+            ("panel_offset", self.panel_offset),
+            ("handle_offset", self.handle_offset),
+            ("grasp_offset", self.grasp_offset),
+            ("approach_offset", self.approach_offset),
+        ] {
+            if v.iter().any(|x| !x.is_finite() || x.abs() > 100.0) {
+                return Err(ConfigError::invalid(
+                    file,
+                    format!("sim.object.{key}"),
+                    v,
+                    "finite coordinates within 100 m",
+                ));
+            }
+        }
+        check_range(file, "sim.object.spring", self.spring, 0.0, 1e4)?;
         if !(self.limits[0].is_finite() && self.limits[1].is_finite())
             || self.limits[0] >= self.limits[1]
         {
@@ -91,7 +149,12 @@ impl ObjectConfig {
         check_range(file, "sim.object.damping", self.damping, 0.0, 1e4)?;
         check_range(file, "sim.object.panel_mass", self.panel_mass, 1e-3, 1e3)?;
         for (i, s) in self.panel_size.iter().chain(&self.handle_size).enumerate() {
-            check_range(file, &format!("sim.object size[{i}]"), *s, 1e-3, 10.0)?;
+            let key = if i < 3 {
+                format!("sim.object.panel_size[{i}]")
+            } else {
+                format!("sim.object.handle_size[{}]", i - 3)
+            };
+            check_range(file, &key, *s, 1e-3, 10.0)?;
         }
         check_range(
             file,
@@ -102,4 +165,42 @@ impl ObjectConfig {
         )?;
         check_range(file, "sim.object.tolerance", self.tolerance, 1e-4, 1.0)
     }
+}
+
+fn unit(v: [f64; 3]) -> [f64; 3] {
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    [v[0] / n, v[1] / n, v[2] / n]
+}
+
+/// The built-in catalogue of articulated objects (`shared/objects.toml`): the paper's door,
+/// shelf door, dishwasher, microwave and drawer.
+pub const OBJECTS_TOML: &str = include_str!("../../objects.toml");
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Catalogue {
+    object: Vec<ObjectConfig>,
+}
+
+/// The objects of a catalogue file (`[[object]]` tables with every [`ObjectConfig`] field),
+/// each validated; `None` reads the built-in catalogue.
+pub fn object_catalogue(path: Option<&Path>) -> Result<Vec<ObjectConfig>, ConfigError> {
+    let (text, file) = match path {
+        Some(p) => (
+            std::fs::read_to_string(p).map_err(|e| ConfigError::Io {
+                file: p.to_path_buf(),
+                reason: e.to_string(),
+            })?,
+            p.to_path_buf(),
+        ),
+        None => (OBJECTS_TOML.to_string(), "<built-in objects.toml>".into()),
+    };
+    let cat: Catalogue = toml::from_str(&text).map_err(|e| ConfigError::Parse {
+        file: file.clone(),
+        reason: e.to_string(),
+    })?;
+    for o in &cat.object {
+        o.validate(&file)?;
+    }
+    Ok(cat.object)
 }

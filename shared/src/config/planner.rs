@@ -32,7 +32,8 @@ pub struct MppiParams {
     /// Weight of the input term of the modified cumulative cost (eq. 22), relative to the
     /// task cost; 0 switches it off. Default 0.
     pub input_cost_weight: f64,
-    /// Noise variance per input (Sigma's diagonal). Default base 0.05, arm 0.25.
+    /// Noise variance per input (Sigma's diagonal). Default base 0.1, arm 0.25 (the paper's
+    /// base 0.05 explores too little for the base to back away as a door swings open).
     pub sigma: Vec<f64>,
     /// Lower input bound per input. Default base -0.2 m/s (rad/s), arm -1.0 rad/s.
     pub input_min: Vec<f64>,
@@ -71,7 +72,7 @@ impl Default for MppiParams {
             alpha: 0.1,
             beta: 0.8,
             input_cost_weight: 0.0,
-            sigma: base_arm(0.05, 0.25),
+            sigma: base_arm(0.1, 0.25),
             input_min: base_arm(-0.2, -1.0),
             input_max: base_arm(0.2, 1.0),
             filter_window: window,

@@ -6,6 +6,7 @@
 //! memory.
 
 mod command;
+mod disturbance;
 mod header;
 mod plan;
 mod state;
@@ -13,6 +14,7 @@ mod task;
 mod telemetry;
 
 pub use command::Command;
+pub use disturbance::Disturbance;
 pub use header::Header;
 pub use plan::{Plan, PlanLimits, PlanRejection};
 pub use state::{RobotState, MAX_OBJECT_DOF};

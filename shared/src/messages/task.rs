@@ -34,7 +34,7 @@ impl Task {
 /// The planner's statistics, published with every plan.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("pathwise::PlannerStats::v1")]
+#[type_name("pathwise::PlannerStats::v2")]
 pub struct PlannerStats {
     /// Producer, sequence number, clock time of the state the iteration started from.
     pub header: Header,
@@ -58,4 +58,12 @@ pub struct PlannerStats {
     pub threads: u32,
     /// 1 when the current target lies outside the robot's reach.
     pub unreachable: u32,
+    /// Manipulation phase: 0 none (reaching task), 1 approach, 2 insert, 3 manipulate.
+    pub phase: u32,
+    /// Times the manipulation lost the handle and went back to reaching.
+    pub contact_losses: u32,
+    /// Reserved (alignment).
+    pub _reserved: u32,
+    /// Distance of the tip to the frame the current phase tracks (m).
+    pub tracking_error_m: f64,
 }

@@ -47,6 +47,13 @@ impl AnyWorld {
             w.set_hold(damping);
         }
     }
+    /// Pushes the hand (physics world only; the kinematic world follows its commands
+    /// exactly).
+    pub fn push_hand(&mut self, force: [f64; 3], steps: u64) {
+        if let Self::Physics(w) = self {
+            w.push_hand(force, steps);
+        }
+    }
     /// The measured state.
     pub fn read_state(&self, s: &mut RobotState) {
         match self {

@@ -62,14 +62,27 @@ impl ObjectSim {
         let face_x = cfg.panel_offset[0]
             - cfg.panel_size[0] / 2.0 * (cfg.handle_offset[0] - cfg.panel_offset[0]).signum();
         let gap = (cfg.handle_offset[0] - face_x).abs() as f32;
+        // the standoffs sit at the ends of the bar's long axis
+        let long = if cfg.handle_size[1] > cfg.handle_size[2] {
+            1
+        } else {
+            2
+        };
         if gap > h.x * 2.0 {
             for end in [-1.0f32, 1.0] {
                 let mut c = at(cfg.handle_offset);
                 c.x = ((cfg.handle_offset[0] + face_x) / 2.0) as f32;
-                c.z += end * (h.z - 0.01).max(0.0);
+                let mut ext = Vector::new(gap / 2.0, h.y, h.z);
+                if long == 1 {
+                    c.y += end * (h.y - 0.01).max(0.0);
+                    ext.y = 0.01;
+                } else {
+                    c.z += end * (h.z - 0.01).max(0.0);
+                    ext.z = 0.01;
+                }
                 colliders.push(
                     world.insert_collider(
-                        ColliderBuilder::cuboid(gap / 2.0, h.y, 0.01)
+                        ColliderBuilder::cuboid(ext.x, ext.y, ext.z)
                             .translation(c)
                             .density(0.0)
                             .collision_groups(groups),
@@ -102,6 +115,26 @@ impl ObjectSim {
             joint: jh,
             colliders,
             handle,
+        }
+    }
+
+    /// Applies the joint spring (towards the lower limit) for the next step: a torque (force)
+    /// on the panel about (along) the joint axis.
+    pub fn apply_spring(&self, world: &mut PhysicsWorld) {
+        if self.config.spring == 0.0 {
+            return;
+        }
+        let (q, _) = self.read(world);
+        let tau = (-self.config.spring * (q - self.config.limits[0])) as f32;
+        let a = self.config.axis();
+        let axis = Vector::new(a[0] as f32, a[1] as f32, a[2] as f32);
+        if let Some(b) = world.bodies.get_mut(self.panel) {
+            b.reset_torques(false);
+            b.reset_forces(false);
+            match self.config.kind {
+                ObjectKind::Revolute => b.add_torque(axis * tau, true),
+                ObjectKind::Prismatic => b.add_force(axis * tau, true),
+            }
         }
     }
 

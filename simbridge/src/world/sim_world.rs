@@ -29,6 +29,18 @@ pub struct SimWorld {
     effort: [f64; MAX_DOF],
     model_damping: Vec<f32>,
     holding: bool,
+    push: Option<Push>,
+}
+
+/// An external force on the hand for a number of steps.
+#[derive(Debug, Clone, Copy)]
+struct Push {
+    force: Vector,
+    steps_left: u64,
+    body: RigidBodyHandle,
+    /// The body's forces are reset by the joint torques each step (re-add every step).
+    reset_each_step: bool,
+    applied: bool,
 }
 
 impl SimWorld {
@@ -81,6 +93,7 @@ impl SimWorld {
         Ok(Self {
             model_damping,
             holding: false,
+            push: None,
             dof: chain.dof(),
             physics,
             robot,
@@ -109,7 +122,62 @@ impl SimWorld {
                 j.limits.clamp_effort(*f)
             };
         }
+        self.object.apply_spring(&mut self.physics);
+        self.apply_push();
         self.physics.step();
+    }
+
+    /// Pushes the hand with `force` (N, world frame) for `steps` physics steps.
+    pub fn push_hand(&mut self, force: [f64; 3], steps: u64) {
+        let Some(body) = self
+            .robot
+            .hand_colliders
+            .first()
+            .and_then(|c| self.physics.colliders.get(*c))
+            .and_then(|c| c.parent())
+        else {
+            return;
+        };
+        self.end_push();
+        let reset_each_step = self
+            .robot
+            .joints
+            .iter()
+            .any(|j| j.child == body || j.parent == body);
+        self.push = Some(Push {
+            force: Vector::new(force[0] as f32, force[1] as f32, force[2] as f32),
+            steps_left: steps,
+            body,
+            reset_each_step,
+            applied: false,
+        });
+    }
+
+    fn apply_push(&mut self) {
+        let Some(p) = self.push.as_mut() else {
+            return;
+        };
+        if p.steps_left == 0 {
+            self.end_push();
+            return;
+        }
+        p.steps_left -= 1;
+        if p.reset_each_step || !p.applied {
+            if let Some(b) = self.physics.bodies.get_mut(p.body) {
+                b.add_force(p.force, true);
+            }
+            p.applied = true;
+        }
+    }
+
+    fn end_push(&mut self) {
+        if let Some(p) = self.push.take() {
+            if p.applied && !p.reset_each_step {
+                if let Some(b) = self.physics.bodies.get_mut(p.body) {
+                    b.add_force(-p.force, true);
+                }
+            }
+        }
     }
 
     /// Watchdog hold: `Some(d)` damps the torque-commanded joints to rest (and the caller

@@ -1,0 +1,113 @@
+//! The end effector's collision shapes as capsules in the tip frame, read from the robot
+//! description (the links from the last one with collision shapes down to the tip).
+
+use super::geometry::{Capsule, V3};
+use crate::kinematic::Frame;
+use pathwise_shared::model::{CollisionShape, ModelError, RobotDescription, SerialChain};
+
+/// Most hand capsules a model keeps.
+pub const MAX_HAND_CAPSULES: usize = 6;
+
+/// The hand's capsules, in the tip frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HandGeometry {
+    /// Capsules (first `n` valid).
+    pub capsules: [Capsule; MAX_HAND_CAPSULES],
+    /// Number of capsules.
+    pub n: usize,
+    /// Name of the link carrying them.
+    pub link: String,
+}
+
+impl HandGeometry {
+    /// The hand of `desc` on the chain to `tip`: the collision shapes of the last link before
+    /// (or at) the tip that has any. Boxes and cylinders become the capsule along their long
+    /// side; spheres zero-length capsules; meshes are skipped.
+    pub fn from_description(desc: &RobotDescription, tip: &str) -> Result<Self, ModelError> {
+        let chain = SerialChain::new(desc, None, tip)?;
+        let hand_link = chain
+            .elements
+            .iter()
+            .rev()
+            .map(|e| e.child.as_str())
+            .find(|l| desc.link(l).is_some_and(|l| !l.collisions.is_empty()))
+            .ok_or_else(|| ModelError::NotATree {
+                file: desc.source.clone(),
+                reason: format!(
+                    "no link on the chain to '{tip}' has collision shapes for the hand"
+                ),
+            })?;
+        let hand_to_tip = SerialChain::new(desc, Some(hand_link), tip)?.forward_kinematics(&[]);
+        let tip_from_hand = hand_to_tip.inverse();
+        let mut capsules = [Capsule {
+            a: [0.0; 3],
+            b: [0.0; 3],
+            radius: 0.0,
+        }; MAX_HAND_CAPSULES];
+        let mut n = 0;
+        for (origin, shape) in &desc.link(hand_link).expect("found above").collisions {
+            if n == MAX_HAND_CAPSULES {
+                break;
+            }
+            let f = Frame::from_isometry(&(tip_from_hand * origin));
+            let c = match shape {
+                CollisionShape::Box { size } => {
+                    Capsule::from_box(f.p, &f.r, [size.x, size.y, size.z])
+                }
+                CollisionShape::Capsule { radius, length }
+                | CollisionShape::Cylinder { radius, length } => {
+                    let half: V3 = [0.0, 0.0, length / 2.0];
+                    let neg: V3 = [0.0, 0.0, -length / 2.0];
+                    Capsule {
+                        a: f.apply(&neg),
+                        b: f.apply(&half),
+                        radius: *radius,
+                    }
+                }
+                CollisionShape::Sphere { radius } => Capsule {
+                    a: f.p,
+                    b: f.p,
+                    radius: *radius,
+                },
+                CollisionShape::Mesh { .. } => continue,
+            };
+            capsules[n] = c;
+            n += 1;
+        }
+        Ok(Self {
+            capsules,
+            n,
+            link: hand_link.to_string(),
+        })
+    }
+
+    /// The capsules placed by the tip frame `tip`.
+    #[inline]
+    pub fn placed(&self, tip: &Frame, out: &mut [Capsule; MAX_HAND_CAPSULES]) {
+        for i in 0..self.n {
+            let c = &self.capsules[i];
+            out[i] = Capsule {
+                a: tip.apply(&c.a),
+                b: tip.apply(&c.b),
+                radius: c.radius,
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_royal_pandas_finger_and_hook() {
+        let h =
+            HandGeometry::from_description(&RobotDescription::royal_panda(), "hand_tip").unwrap();
+        assert_eq!(h.n, 2);
+        assert_eq!(h.link, "panda_hand");
+        // the finger ends 1 cm (its radius) short of the tip, along the tip's z
+        let f = h.capsules[0];
+        assert!((f.b[2] + 0.01).abs() < 1e-9 && f.b[0].abs() < 1e-9);
+        assert!((f.radius - 0.01).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,20 @@
+//! Whole-body manipulation of articulated objects (paper section IV-A): the object and hand
+//! models, the rollout models (reduced-order and rapier), the phased cost.
+
+mod contact_start;
+mod geometry;
+mod hand;
+mod object_model;
+mod phase_switch;
+mod rapier_model;
+mod reduced;
+mod task_cost;
+
+pub use contact_start::{in_contact_configuration, inverse_kinematics};
+pub use geometry::{capsule_capsule, closest_points_segments, Capsule, ContactPoint, OrientedBox};
+pub use hand::{HandGeometry, MAX_HAND_CAPSULES};
+pub use object_model::ObjectModel;
+pub use phase_switch::{PhaseSwitch, StallDetector};
+pub use rapier_model::RapierManipulation;
+pub use reduced::{BaseFootprint, ManipulationState, ReducedManipulation};
+pub use task_cost::{ManipulationCost, Phase};

@@ -1,0 +1,248 @@
+//! The articulated object as the planner's rollouts see it: a one-DOF joint with inertia,
+//! viscous damping, a spring and gravity, its handle as a capsule and its panel as a box, and
+//! the grasp frames that move with it.
+
+use super::geometry::{add, cross, dot, scale, sub, Capsule, OrientedBox, V3};
+use crate::kinematic::Frame;
+use pathwise_shared::config::{ObjectConfig, ObjectKind};
+
+/// Gravity (m/s^2), along -z.
+const GRAVITY: f64 = 9.81;
+
+/// The object's rigid parts at configuration zero (world frame) and its joint.
+#[derive(Debug, Clone)]
+pub struct ObjectModel {
+    /// Revolute or prismatic.
+    pub kind: ObjectKind,
+    /// Joint origin.
+    pub origin: V3,
+    /// Unit joint axis (opening is positive about or along it).
+    pub axis: V3,
+    /// Configuration limits.
+    pub limits: [f64; 2],
+    /// Moment of inertia about the axis (kg m^2) or mass (kg).
+    pub inertia: f64,
+    /// Viscous damping.
+    pub damping: f64,
+    /// Spring towards the lower limit.
+    pub spring: f64,
+    /// The panel's centre of mass at zero.
+    pub com: V3,
+    /// Panel mass (kg).
+    pub mass: f64,
+    /// The handle at zero.
+    pub handle: Capsule,
+    /// The panel at zero.
+    pub panel: OrientedBox,
+    /// Grasp frame of the finger's tip at zero (z: finger direction, y: hook direction).
+    pub grasp: Frame,
+    /// Pre-grasp frame at zero.
+    pub pre_grasp: Frame,
+    /// Target configuration and tolerance.
+    pub target: f64,
+    /// Success tolerance.
+    pub tolerance: f64,
+}
+
+fn unit(v: V3) -> V3 {
+    let n = dot(v, v).sqrt();
+    scale(v, 1.0 / n)
+}
+
+const IDENTITY_AXES: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+
+impl From<&ObjectConfig> for ObjectModel {
+    fn from(c: &ObjectConfig) -> Self {
+        let origin = c.joint_position;
+        let axis = c.axis();
+        let com = add(origin, c.panel_offset);
+        let s = c.panel_size;
+        let inertia = match c.kind {
+            ObjectKind::Prismatic => c.panel_mass,
+            ObjectKind::Revolute => {
+                // the box's inertia about the parallel axis through its centre, plus m r^2
+                let i_c = c.panel_mass / 12.0
+                    * ((s[1] * s[1] + s[2] * s[2]) * axis[0] * axis[0]
+                        + (s[0] * s[0] + s[2] * s[2]) * axis[1] * axis[1]
+                        + (s[0] * s[0] + s[1] * s[1]) * axis[2] * axis[2]);
+                let r = c.panel_offset;
+                let along = dot(r, axis);
+                let perp2 = dot(r, r) - along * along;
+                i_c + c.panel_mass * perp2
+            }
+        };
+        let handle_centre = add(origin, c.handle_offset);
+        let g_dir = unit(c.grasp_direction);
+        let h_dir = unit(c.hook_direction);
+        let x = cross(h_dir, g_dir);
+        let r = [
+            x[0], h_dir[0], g_dir[0], x[1], h_dir[1], g_dir[1], x[2], h_dir[2], g_dir[2],
+        ];
+        let grasp_p = add(handle_centre, c.grasp_offset);
+        Self {
+            kind: c.kind,
+            origin,
+            axis,
+            limits: c.limits,
+            inertia: inertia.max(1e-6),
+            damping: c.damping,
+            spring: c.spring,
+            com,
+            mass: c.panel_mass,
+            handle: Capsule::from_box(handle_centre, &IDENTITY_AXES, c.handle_size),
+            panel: OrientedBox {
+                centre: com,
+                axes: IDENTITY_AXES,
+                half: scale(s, 0.5),
+            },
+            grasp: Frame { r, p: grasp_p },
+            pre_grasp: Frame {
+                r,
+                p: add(grasp_p, c.approach_offset),
+            },
+            target: c.target,
+            tolerance: c.tolerance,
+        }
+    }
+}
+
+impl ObjectModel {
+    /// The motion of the moving part at configuration `q`: world point at zero -> world
+    /// point at `q`.
+    #[inline]
+    pub fn motion(&self, q: f64) -> Frame {
+        match self.kind {
+            ObjectKind::Prismatic => Frame {
+                r: IDENTITY_AXES,
+                p: scale(self.axis, q),
+            },
+            ObjectKind::Revolute => {
+                let (s, c) = q.sin_cos();
+                let a = self.axis;
+                let v = 1.0 - c;
+                let r = [
+                    c + a[0] * a[0] * v,
+                    a[0] * a[1] * v - a[2] * s,
+                    a[0] * a[2] * v + a[1] * s,
+                    a[1] * a[0] * v + a[2] * s,
+                    c + a[1] * a[1] * v,
+                    a[1] * a[2] * v - a[0] * s,
+                    a[2] * a[0] * v - a[1] * s,
+                    a[2] * a[1] * v + a[0] * s,
+                    c + a[2] * a[2] * v,
+                ];
+                // p -> o + R (p - o)
+                let ro = Frame { r, p: [0.0; 3] }.apply(&self.origin);
+                Frame {
+                    r,
+                    p: sub(self.origin, ro),
+                }
+            }
+        }
+    }
+
+    /// Velocity of the moving point `p` per unit joint velocity.
+    #[inline]
+    pub fn point_jacobian(&self, p: V3) -> V3 {
+        match self.kind {
+            ObjectKind::Prismatic => self.axis,
+            ObjectKind::Revolute => cross(self.axis, sub(p, self.origin)),
+        }
+    }
+
+    /// Generalised force of gravity and the spring at `q`, with `m` the motion at `q`.
+    #[inline]
+    pub fn passive_force(&self, q: f64, m: &Frame) -> f64 {
+        let com = m.apply(&self.com);
+        let j = self.point_jacobian(com);
+        -self.mass * GRAVITY * j[2] - self.spring * (q - self.limits[0])
+    }
+
+    /// One step of the free joint (no contact): semi-implicit Euler with implicit damping,
+    /// then the limits. Returns the new (q, qdot).
+    #[inline]
+    pub fn free_step(&self, q: f64, qd: f64, dt: f64) -> (f64, f64) {
+        let m = self.motion(q);
+        let f = self.passive_force(q, &m);
+        let qd = (qd + dt * f / self.inertia) / (1.0 + dt * self.damping / self.inertia);
+        self.clamp(q + qd * dt, qd)
+    }
+
+    /// `q` within the limits; the velocity is zeroed at a limit it pushes against.
+    #[inline]
+    pub fn clamp(&self, q: f64, qd: f64) -> (f64, f64) {
+        if q < self.limits[0] {
+            (self.limits[0], qd.max(0.0))
+        } else if q > self.limits[1] {
+            (self.limits[1], qd.min(0.0))
+        } else {
+            (q, qd)
+        }
+    }
+
+    /// The grasp frame at configuration `q`.
+    #[inline]
+    pub fn grasp_at(&self, q: f64) -> Frame {
+        self.motion(q).mul(&self.grasp)
+    }
+
+    /// The pre-grasp frame at configuration `q`.
+    #[inline]
+    pub fn pre_grasp_at(&self, q: f64) -> Frame {
+        self.motion(q).mul(&self.pre_grasp)
+    }
+
+    /// Success: within the tolerance of the target.
+    pub fn at_target(&self, q: f64) -> bool {
+        (q - self.target).abs() <= self.tolerance
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pathwise_shared::config::object_catalogue;
+
+    #[test]
+    fn the_door_swings_towards_the_robot_and_its_grasp_moves_with_it() {
+        let door = ObjectModel::from(&object_catalogue(None).unwrap()[0]);
+        let g0 = door.grasp_at(0.0);
+        let g1 = door.grasp_at(1.0);
+        assert!(
+            g1.p[0] < g0.p[0],
+            "opening pulls the handle towards the robot"
+        );
+        // rigid motion: the distance to the hinge axis is kept
+        let r = |p: V3| ((p[0] - door.origin[0]).powi(2) + (p[1] - door.origin[1]).powi(2)).sqrt();
+        assert!((r(g0.p) - r(g1.p)).abs() < 1e-12);
+        // the finger points across the bar, towards the hinge
+        assert!((g0.r[5] + 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn every_catalogue_object_opens_towards_the_robot() {
+        for c in object_catalogue(None).unwrap() {
+            let o = ObjectModel::from(&c);
+            let h0 = o.grasp_at(0.0).p;
+            let h1 = o.grasp_at(0.3).p;
+            assert!(h1[0] < h0[0], "{}: the handle moves towards -x", c.name);
+        }
+    }
+
+    #[test]
+    fn a_counterbalanced_flap_stays_closed_and_a_door_coasts_to_rest() {
+        let cat = object_catalogue(None).unwrap();
+        let flap = ObjectModel::from(cat.iter().find(|c| c.name == "dishwasher").unwrap());
+        let (mut q, mut qd) = (0.05, 0.0);
+        for _ in 0..2000 {
+            (q, qd) = flap.free_step(q, qd, 0.01);
+        }
+        assert!(q < 0.01, "the spring beats gravity: q = {q}");
+        let door = ObjectModel::from(&cat[0]);
+        let (mut q, mut qd) = (0.5, 1.0);
+        for _ in 0..2000 {
+            (q, qd) = door.free_step(q, qd, 0.01);
+        }
+        assert!(qd.abs() < 1e-6 && q > 0.5 && q < 1.7);
+    }
+}

@@ -1,0 +1,195 @@
+//! When the manipulation task changes phase, decided once per planner iteration from the
+//! measured state: a phase ends when its tracking target is reached, or when its stage cost
+//! stops improving (paper section IV-A) with the tip near it; manipulation falls back to
+//! reaching when the hand has lost the handle.
+
+use super::task_cost::Phase;
+use crate::costs::Se3Tracking;
+use crate::kinematic::Frame;
+use pathwise_shared::config::ManipulationConfig;
+
+/// Detects that a cost has stopped improving: the best value of each window of time is
+/// compared with the best of the window before.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StallDetector {
+    window: f64,
+    rel: f64,
+    start: f64,
+    best: f64,
+    previous_best: f64,
+    stalled: bool,
+}
+
+impl StallDetector {
+    /// Windows of `window` seconds; stalled when a window improves on the last by less than
+    /// `rel` (relative).
+    pub fn new(window: f64, rel: f64) -> Self {
+        Self {
+            window,
+            rel,
+            start: f64::NAN,
+            best: f64::INFINITY,
+            previous_best: f64::INFINITY,
+            stalled: false,
+        }
+    }
+
+    /// Starts over (a new phase).
+    pub fn reset(&mut self) {
+        *self = Self::new(self.window, self.rel);
+    }
+
+    /// Adds the cost at time `t`; true once the cost has stalled.
+    pub fn update(&mut self, t: f64, cost: f64) -> bool {
+        if self.start.is_nan() {
+            self.start = t;
+        }
+        self.best = self.best.min(cost);
+        if t - self.start >= self.window {
+            if self.previous_best.is_finite() {
+                let gain = (self.previous_best - self.best) / self.previous_best.abs().max(1e-9);
+                self.stalled = gain < self.rel;
+            }
+            self.previous_best = self.best;
+            self.best = f64::INFINITY;
+            self.start = t;
+        }
+        self.stalled
+    }
+}
+
+/// The phase machine.
+#[derive(Debug, Clone)]
+pub struct PhaseSwitch {
+    cfg: ManipulationConfig,
+    stall: StallDetector,
+    /// Current phase.
+    pub phase: Phase,
+    /// Phase changes so far (time, new phase).
+    pub changes: u32,
+    /// Times the handle was lost during manipulation.
+    pub contact_losses: u32,
+}
+
+impl PhaseSwitch {
+    /// Starts in [`Phase::Approach`].
+    pub fn new(cfg: &ManipulationConfig) -> Self {
+        Self {
+            cfg: cfg.clone(),
+            stall: StallDetector::new(cfg.stall_window_s, cfg.stall_improvement),
+            phase: Phase::Approach,
+            changes: 0,
+            contact_losses: 0,
+        }
+    }
+
+    /// Decides the phase at time `t` from the tip frame, the current phase's tracked frame
+    /// and grasp frame, and the stage cost at the measured state. Returns the new phase when
+    /// it changed.
+    pub fn update(
+        &mut self,
+        t: f64,
+        tip: &Frame,
+        tracked: &Frame,
+        grasp: &Frame,
+        stage_cost: f64,
+    ) -> Option<Phase> {
+        let err = |target: &Frame| {
+            Se3Tracking {
+                target: *target,
+                w_lin: 1.0,
+                w_ang: 1.0,
+            }
+            .errors(tip)
+        };
+        let (dp, da) = err(tracked);
+        let stalled = self.stall.update(t, stage_cost);
+        let c = &self.cfg;
+        let near = |tol: f64, k: f64| dp < k * tol && da < k * c.orientation_tolerance_rad;
+        let next = match self.phase {
+            Phase::Approach
+                if near(c.approach_tolerance_m, 1.0)
+                    || (stalled && near(c.approach_tolerance_m, 2.0)) =>
+            {
+                Some(Phase::Insert)
+            }
+            Phase::Insert
+                if near(c.grasp_tolerance_m, 1.0)
+                    || (stalled && near(c.grasp_tolerance_m, 2.0)) =>
+            {
+                Some(Phase::Manipulate)
+            }
+            // stuck short of the grasp: back out and come again
+            Phase::Insert if stalled => Some(Phase::Approach),
+            Phase::Manipulate if err(grasp).0 > c.lost_distance_m => {
+                self.contact_losses += 1;
+                Some(Phase::Approach)
+            }
+            _ => None,
+        };
+        if let Some(p) = next {
+            self.phase = p;
+            self.changes += 1;
+            self.stall.reset();
+        }
+        next
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cost_that_keeps_falling_never_stalls_and_a_flat_one_does() {
+        let mut s = StallDetector::new(0.5, 0.02);
+        for i in 0..300 {
+            let t = i as f64 * 0.01;
+            assert!(!s.update(t, 100.0 * (-t).exp()), "falling at t = {t}");
+        }
+        let mut s = StallDetector::new(0.5, 0.02);
+        let stalled = (0..300).any(|i| s.update(i as f64 * 0.01, 5.0));
+        assert!(stalled);
+    }
+
+    fn at(p: [f64; 3]) -> Frame {
+        Frame {
+            p,
+            ..Frame::IDENTITY
+        }
+    }
+
+    #[test]
+    fn phases_follow_the_tip_and_fall_back_when_the_handle_is_lost() {
+        let cfg = ManipulationConfig::default();
+        let mut sw = PhaseSwitch::new(&cfg);
+        let pre = at([1.0, 0.16, 0.0]);
+        let grasp = at([1.0, 0.0, 0.0]);
+        // far from the pre-grasp: stays
+        assert_eq!(
+            sw.update(0.0, &at([0.5, 0.5, 0.0]), &pre, &grasp, 10.0),
+            None
+        );
+        // at the pre-grasp: insert
+        assert_eq!(
+            sw.update(0.1, &at([1.0, 0.17, 0.0]), &pre, &grasp, 1.0),
+            Some(Phase::Insert)
+        );
+        // at the grasp: manipulate
+        assert_eq!(
+            sw.update(0.2, &at([1.0, 0.005, 0.0]), &grasp, &grasp, 0.1),
+            Some(Phase::Manipulate)
+        );
+        // still near while the object moves: stays
+        assert_eq!(
+            sw.update(0.3, &at([1.0, 0.05, 0.0]), &grasp, &grasp, 0.1),
+            None
+        );
+        // knocked off: back to reaching, counted
+        assert_eq!(
+            sw.update(0.4, &at([1.0, 0.3, 0.0]), &grasp, &grasp, 0.1),
+            Some(Phase::Approach)
+        );
+        assert_eq!(sw.contact_losses, 1);
+    }
+}

@@ -1,0 +1,211 @@
+//! The reduced-order whole-body manipulation model: the robot under its joint velocity
+//! tracking (it follows the planned velocities exactly), the object's own one-DOF dynamics
+//! (inertia, damping, spring, gravity, limits), and contact between the hand's capsules and
+//! the handle and panel, resolved by moving the object so the hand does not penetrate it (a
+//! velocity-tracked arm is far stiffer than a door). About 0.3 us per step; rapier's world
+//! (`RapierManipulation`) stays the ground truth it is validated against.
+
+use super::geometry::{capsule_capsule, dot, ContactPoint, OrientedBox, V3};
+use super::hand::{HandGeometry, MAX_HAND_CAPSULES};
+use super::object_model::ObjectModel;
+use super::Capsule;
+use crate::kinematic::{Frame, KinematicManipulator, KinematicState};
+use crate::model::Dynamics;
+
+/// The rolled-out state of a manipulation model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ManipulationState {
+    /// Robot: base pose, arm joints, tip frame.
+    pub robot: KinematicState,
+    /// Object configuration (rad or m).
+    pub object_q: f64,
+    /// Object velocity.
+    pub object_qd: f64,
+    /// Penetration the object could not give way to in the last step (m): the hand pushes
+    /// against a limit or presses where the object cannot move.
+    pub blocked: f64,
+    /// Deepest hand-object contact in the last step (m; negative: the smallest gap).
+    pub contact_depth: f64,
+    /// How deep the panel reaches into the base's footprint (m; 0: clear).
+    pub base_collision: f64,
+    /// Steps rolled out from the start state (0: the start state itself).
+    pub step: u32,
+}
+
+/// The base's footprint: a box in the base frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BaseFootprint {
+    /// Centre in the base frame.
+    pub centre: V3,
+    /// Half extents.
+    pub half: V3,
+}
+
+impl BaseFootprint {
+    /// The RoyalPanda's Ridgeback: 0.95 x 0.90 x 0.5 m.
+    pub const RIDGEBACK: BaseFootprint = BaseFootprint {
+        centre: [0.0, 0.0, 0.25],
+        half: [0.475, 0.45, 0.25],
+    };
+}
+
+/// The reduced-order model.
+#[derive(Debug, Clone)]
+pub struct ReducedManipulation {
+    /// The robot's kinematics (holonomic base + arm).
+    pub robot: KinematicManipulator,
+    /// The object.
+    pub object: ObjectModel,
+    /// The hand's capsules in the tip frame.
+    pub hand: HandGeometry,
+    /// The base's footprint.
+    pub base: BaseFootprint,
+    /// Safety margin kept between the panel and the base (m). Default 0.05.
+    pub base_margin: f64,
+}
+
+/// Points of the panel's mid-plane checked against the base: corners and edge midpoints.
+const PANEL_SAMPLES: [(f64, f64); 8] = [
+    (-1.0, -1.0),
+    (1.0, -1.0),
+    (1.0, 1.0),
+    (-1.0, 1.0),
+    (0.0, -1.0),
+    (1.0, 0.0),
+    (0.0, 1.0),
+    (-1.0, 0.0),
+];
+
+impl ReducedManipulation {
+    /// A state at the robot state `robot` and the object at `q`, `qd`.
+    pub fn state(&self, robot: KinematicState, q: f64, qd: f64) -> ManipulationState {
+        let mut s = ManipulationState {
+            robot,
+            object_q: q,
+            object_qd: qd,
+            blocked: 0.0,
+            contact_depth: f64::NEG_INFINITY,
+            base_collision: 0.0,
+            step: 0,
+        };
+        s.base_collision = self.base_collision(&s);
+        s
+    }
+
+    /// Contact points of the hand at tip frame `tip` against the object at motion `m`:
+    /// calls `f` for each hand capsule's contact with the handle and each sphere of the
+    /// hand's capsule ends against the panel.
+    #[inline]
+    pub fn contacts(&self, tip: &Frame, m: &Frame, mut f: impl FnMut(ContactPoint)) {
+        let mut placed = [Capsule {
+            a: [0.0; 3],
+            b: [0.0; 3],
+            radius: 0.0,
+        }; MAX_HAND_CAPSULES];
+        self.hand.placed(tip, &mut placed);
+        let h = &self.object.handle;
+        let handle = Capsule {
+            a: m.apply(&h.a),
+            b: m.apply(&h.b),
+            radius: h.radius,
+        };
+        let p = &self.object.panel;
+        let panel = OrientedBox {
+            centre: m.apply(&p.centre),
+            axes: m
+                .mul(&Frame {
+                    r: p.axes,
+                    p: [0.0; 3],
+                })
+                .r,
+            half: p.half,
+        };
+        for c in &placed[..self.hand.n] {
+            f(capsule_capsule(c, &handle));
+            f(panel.sphere_contact(c.a, c.radius));
+            f(panel.sphere_contact(c.b, c.radius));
+        }
+    }
+
+    /// How deep the panel reaches into the base's footprint plus margin (m; 0: clear).
+    pub fn base_collision(&self, s: &ManipulationState) -> f64 {
+        let m = self.object.motion(s.object_q);
+        let p = &self.object.panel;
+        let (sy, cy) = s.robot.base[2].sin_cos();
+        let mut worst: f64 = 0.0;
+        for (u, v) in PANEL_SAMPLES {
+            // the panel's mid-plane spans its two larger extents (y and z at zero)
+            let local = [
+                p.centre[0],
+                p.centre[1] + u * p.half[1],
+                p.centre[2] + v * p.half[2],
+            ];
+            let w = m.apply(&local);
+            // into the base frame
+            let dx = w[0] - s.robot.base[0];
+            let dy = w[1] - s.robot.base[1];
+            let b = [cy * dx + sy * dy, -sy * dx + cy * dy, w[2]];
+            let mut inside = f64::INFINITY;
+            for i in 0..3 {
+                inside = inside
+                    .min(self.base.half[i] + self.base_margin - (b[i] - self.base.centre[i]).abs());
+            }
+            worst = worst.max(inside);
+        }
+        worst
+    }
+}
+
+impl Dynamics for ReducedManipulation {
+    type State = ManipulationState;
+
+    fn input_dim(&self) -> usize {
+        self.robot.input_dim()
+    }
+
+    #[inline]
+    fn step(&mut self, s: &mut ManipulationState, u: &[f64], dt: f64) {
+        self.robot.step(&mut s.robot, u, dt);
+        let (q0, qd0) = (s.object_q, s.object_qd);
+        let (mut q, qd_free) = self.object.free_step(q0, qd0, dt);
+        let mut blocked: f64 = 0.0;
+        let mut deepest = f64::NEG_INFINITY;
+        let mut pushed = false;
+        // two Gauss-Seidel passes over the contacts: each moves the object just enough
+        for pass in 0..2 {
+            let m = self.object.motion(q);
+            let tip = s.robot.ee;
+            let object = &self.object;
+            let mut dq_total = 0.0;
+            let mut residual: f64 = 0.0;
+            self.contacts(&tip, &m, |c| {
+                if pass == 0 {
+                    deepest = deepest.max(c.depth);
+                }
+                if c.depth <= 0.0 {
+                    return;
+                }
+                let a = dot(c.normal, object.point_jacobian(c.point));
+                if a.abs() < 1e-3 {
+                    residual = residual.max(c.depth);
+                    return;
+                }
+                let want = (q + dq_total + c.depth / a).clamp(object.limits[0], object.limits[1]);
+                let moved = want - (q + dq_total);
+                residual = residual.max(c.depth - a * moved);
+                dq_total += moved;
+            });
+            if dq_total != 0.0 {
+                pushed = true;
+                q += dq_total;
+            }
+            blocked = residual;
+        }
+        s.object_q = q;
+        s.object_qd = if pushed { (q - q0) / dt } else { qd_free };
+        s.blocked = blocked;
+        s.contact_depth = deepest;
+        s.base_collision = self.base_collision(s);
+        s.step += 1;
+    }
+}

@@ -1,0 +1,110 @@
+//! The target-reaching task (paper eq. 34, Fig. 3) on the kinematic model with a
+//! non-holonomic base.
+
+use super::{JointMap, Problem};
+use crate::kinematic::{KinematicManipulator, KinematicState, MAX_ARM_DOF};
+use crate::mppi::Mppi;
+use crate::reach::ReachTaskCost;
+use pathwise_shared::config::PathwiseConfig;
+use pathwise_shared::{Plan, PlannerStats, RobotState, Task, MAX_DOF, MAX_KNOTS};
+
+/// Reaching the task's target pose.
+pub struct ReachProblem {
+    model: KinematicManipulator,
+    cost: ReachTaskCost,
+    map: JointMap,
+    reach_limit: f64,
+    target_z: f64,
+    thetas: [f64; MAX_KNOTS + 1],
+    arm_q: [f64; MAX_ARM_DOF],
+}
+
+impl ReachProblem {
+    /// The reaching cost of `cfg` on `model`.
+    pub fn new(cfg: &PathwiseConfig, model: KinematicManipulator, map: JointMap) -> Self {
+        let cost = ReachTaskCost::new(&cfg.reach, &model);
+        let reach_limit = arm_reach(&model);
+        Self {
+            model,
+            cost,
+            map,
+            reach_limit,
+            target_z: 0.0,
+            thetas: [0.0; MAX_KNOTS + 1],
+            arm_q: [0.0; MAX_ARM_DOF],
+        }
+    }
+}
+
+/// An upper bound of the arm's reach from its mount: the sum of its link offsets.
+fn arm_reach(model: &KinematicManipulator) -> f64 {
+    let zero = [0.0; MAX_ARM_DOF];
+    let s = model.state([0.0; 3], &zero[..model.arm_dof()]);
+    let d = (0..3)
+        .map(|i| (s.ee.p[i] - s.mount[i]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    // the stretched-out arm is at most this long; the zero pose is folded, so add its slack
+    d.max(1.2)
+}
+
+impl Problem for ReachProblem {
+    type Model = KinematicManipulator;
+    type Cost = ReachTaskCost;
+    const KIND: u32 = Task::REACH;
+
+    fn joint_map(&self) -> &JointMap {
+        &self.map
+    }
+
+    fn set_task(&mut self, t: &Task) {
+        self.cost.set_target(t.target_position, t.target_quaternion);
+        self.target_z = t.target_position[2];
+    }
+
+    fn start_state(&mut self, s: &RobotState) -> KinematicState {
+        let n = self.model.arm_dof();
+        let base = self.map.split(&s.q, &mut self.arm_q[..n]);
+        self.model.state(base, &self.arm_q[..n])
+    }
+
+    fn prepare(&mut self, _t: f64, _x0: &KinematicState) -> bool {
+        false
+    }
+
+    fn cost(&self) -> &ReachTaskCost {
+        &self.cost
+    }
+
+    fn write_plan(
+        &mut self,
+        mppi: &mut Mppi<KinematicManipulator>,
+        x0: &KinematicState,
+        plan: &mut Plan,
+    ) {
+        // joint-space plan: base (v, omega) at each knot's predicted heading (eq. 34)
+        let thetas = &mut self.thetas;
+        thetas[0] = x0.base[2];
+        mppi.rollout_solution(x0, |i, x, _| thetas[i + 1] = x.base[2]);
+        let nu = mppi.input_dim();
+        let sol = mppi.solution();
+        for k in 0..mppi.steps() {
+            let u = &sol[k * nu..(k + 1) * nu];
+            let row = &mut plan.u[k];
+            *row = [0.0; MAX_DOF];
+            let (s, c) = thetas[k].sin_cos();
+            row[self.map.base[0]] = u[0] * c;
+            row[self.map.base[1]] = u[0] * s;
+            row[self.map.base[2]] = u[1];
+            for (i, &j) in self.map.arm.iter().enumerate() {
+                row[j] = u[2 + i];
+            }
+        }
+    }
+
+    fn fill_stats(&self, x0: &KinematicState, stats: &mut PlannerStats) {
+        let dz = (self.target_z - x0.mount[2]).abs();
+        stats.unreachable = u32::from(dz > self.reach_limit);
+        stats.tracking_error_m = self.cost.tracking.errors(&x0.ee).0;
+    }
+}

@@ -1,0 +1,178 @@
+//! The manipulation models and costs as units: the reduced model's contact moves the object
+//! only where a hand can push it, it agrees with the rapier world on a pull, and each cost term
+//! and phase does what the paper's section IV-A says.
+
+use pathwise_controller::kinematic::KinematicManipulator;
+use pathwise_controller::manipulation::{
+    in_contact_configuration, ManipulationCost, ManipulationState, Phase, RapierManipulation,
+    ReducedManipulation,
+};
+use pathwise_controller::model::{Cost, Dynamics};
+use pathwise_controller::process::ManipulationProblem;
+use pathwise_shared::config::{object_catalogue, PathwiseConfig};
+use pathwise_shared::model::SerialChain;
+
+fn setup(object: &str) -> (PathwiseConfig, ReducedManipulation, Vec<f64>) {
+    setup_at(object, 0.3)
+}
+
+/// The object of the catalogue at `oq`, and the robot's joints with the finger pressing its
+/// bar from behind.
+fn setup_at(object: &str, oq: f64) -> (PathwiseConfig, ReducedManipulation, Vec<f64>) {
+    let mut cfg = PathwiseConfig::default();
+    cfg.sim.object = object_catalogue(None)
+        .unwrap()
+        .into_iter()
+        .find(|o| o.name == object)
+        .unwrap();
+    let desc = cfg.robot_description().unwrap();
+    let robot = KinematicManipulator::holonomic(&desc, &cfg.kinematic).unwrap();
+    let reduced = ManipulationProblem::reduced_model(&cfg, &desc, robot).unwrap();
+    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link).unwrap();
+    let q = in_contact_configuration(&chain, &cfg.robot.start_q, &reduced.object, oq).unwrap();
+    (cfg, reduced, q)
+}
+
+fn start(m: &ReducedManipulation, q: &[f64], oq: f64) -> ManipulationState {
+    m.state(m.robot.state([q[0], q[1], q[2]], &q[3..]), oq, 0.0)
+}
+
+/// Inputs moving the base (and with it the hand) by `v` in the world.
+fn base_velocity(v: [f64; 2]) -> Vec<f64> {
+    let mut u = vec![0.0; 10];
+    u[0] = v[0];
+    u[1] = v[1];
+    u
+}
+
+/// The pull direction at the handle: the door's tangent at the grasp.
+fn pull_direction(m: &ReducedManipulation, oq: f64) -> [f64; 2] {
+    let g = m.object.grasp_at(oq);
+    let j = m.object.point_jacobian(g.p);
+    let n = (j[0] * j[0] + j[1] * j[1]).sqrt();
+    [j[0] / n, j[1] / n]
+}
+
+#[test]
+fn pulling_the_hooked_bar_opens_the_door_and_pushing_the_closed_door_does_not() {
+    let (_, mut m, q) = setup("door");
+    let d = pull_direction(&m, 0.3);
+    let mut s = start(&m, &q, 0.3);
+    let u = base_velocity([0.1 * d[0], 0.1 * d[1]]);
+    for _ in 0..40 {
+        m.step(&mut s, &u, 0.015);
+    }
+    assert!(
+        s.object_q > 0.35,
+        "the door follows the hand: {}",
+        s.object_q
+    );
+    assert!(
+        s.contact_depth > -0.005,
+        "still in contact: {}",
+        s.contact_depth
+    );
+    // the other way the finger pushes the panel: the door closes ...
+    let mut s = start(&m, &q, 0.3);
+    let u = base_velocity([-0.1 * d[0], -0.1 * d[1]]);
+    for _ in 0..40 {
+        m.step(&mut s, &u, 0.015);
+    }
+    assert!(s.object_q < 0.28, "door at {}", s.object_q);
+    // ... never past its limit: a closed door blocks the hand that pushes it
+    let (_, mut m0, q0) = setup_at("door", 0.0);
+    let d0 = pull_direction(&m0, 0.0);
+    let mut s = start(&m0, &q0, 0.0);
+    let u = base_velocity([-0.1 * d0[0], -0.1 * d0[1]]);
+    let mut blocked: f64 = 0.0;
+    for _ in 0..40 {
+        m0.step(&mut s, &u, 0.015);
+        assert!(s.object_q >= 0.0);
+        blocked = blocked.max(s.blocked);
+    }
+    assert_eq!(s.object_q, 0.0);
+    assert!(blocked > 0.005, "blocked {blocked}");
+}
+
+#[test]
+fn the_reduced_model_agrees_with_the_rapier_world_on_a_pull() {
+    let (cfg, mut reduced, q) = setup("door");
+    let mut rapier = RapierManipulation::new(&reduced, &cfg).unwrap();
+    let d = pull_direction(&reduced, 0.3);
+    let u = base_velocity([0.1 * d[0], 0.1 * d[1]]);
+    let (mut a, mut b) = (start(&reduced, &q, 0.3), start(&reduced, &q, 0.3));
+    for _ in 0..40 {
+        reduced.step(&mut a, &u, 0.015);
+        rapier.step(&mut b, &u, 0.015);
+    }
+    // 0.6 s at 0.1 m/s, 0.6 m from the hinge: both near 0.1 rad of opening
+    assert!(b.object_q > 0.35, "rapier: {}", b.object_q);
+    assert!(
+        (a.object_q - b.object_q).abs() < 0.03,
+        "reduced {} vs rapier {}",
+        a.object_q,
+        b.object_q
+    );
+}
+
+#[test]
+fn a_drawer_follows_the_hook_along_its_slide() {
+    let (_, mut m, q) = setup("drawer");
+    let d = pull_direction(&m, 0.3);
+    assert!(d[0] < -0.99, "a drawer opens towards the robot");
+    let mut s = start(&m, &q, 0.3);
+    let u = base_velocity([-0.1, 0.0]);
+    for _ in 0..40 {
+        m.step(&mut s, &u, 0.015);
+    }
+    assert!(
+        (s.object_q - 0.36).abs() < 0.01,
+        "0.6 s at 0.1 m/s: {}",
+        s.object_q
+    );
+}
+
+#[test]
+fn each_phase_weighs_what_the_paper_says() {
+    let (cfg, m, q) = setup("door");
+    let mut cost = ManipulationCost::new(&cfg.manipulation, m.object.clone(), &m.robot);
+    let at_handle = start(&m, &q, 0.3);
+    // reaching: tracking of the pre-grasp frame dominates; at the grasp, the pre-grasp is
+    // 16 cm away
+    cost.phase = Phase::Approach;
+    let approach = cost.stage(&at_handle, &[], 0);
+    cost.phase = Phase::Insert;
+    let insert = cost.stage(&at_handle, &[], 0);
+    assert!(
+        approach > insert + 1.0,
+        "approach {approach} insert {insert}"
+    );
+    // touching the object while reaching costs the contact indicator
+    let mut touching = at_handle;
+    touching.contact_depth = 0.001;
+    assert!(
+        (cost.stage(&touching, &[], 0) - insert - cfg.manipulation.contact_weight).abs() < 1e-9
+    );
+    // manipulation: the object's error counts, contact does not
+    cost.phase = Phase::Manipulate;
+    let far = cost.stage(&at_handle, &[], 0);
+    let mut nearer = at_handle;
+    nearer.object_q = 1.0;
+    nearer.robot.ee = m
+        .object
+        .motion(1.0)
+        .mul(&m.object.motion(0.3).inverse_rigid())
+        .mul(&at_handle.robot.ee);
+    assert!(
+        cost.stage(&nearer, &[], 0) < far,
+        "a more open door costs less"
+    );
+    assert_eq!(cost.stage(&touching, &[], 0), far);
+    // blocked penetration and a panel in the base's footprint are penalised
+    let mut blocked = at_handle;
+    blocked.blocked = 0.01;
+    assert!(cost.stage(&blocked, &[], 0) > far);
+    let mut hit = at_handle;
+    hit.base_collision = 0.02;
+    assert!(cost.stage(&hit, &[], 0) > far + cfg.manipulation.base_collision_weight * 0.05);
+}

@@ -1,0 +1,172 @@
+//! `[manipulation]`: the whole-body manipulation task (paper section IV-A): which rollout
+//! model, the cost weights of each phase, and when the phases switch. Reference weights from
+//! DESIGN.md section 4 (the paper's public door-task implementation).
+
+use super::error::{check_range, ConfigError};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The planner's rollout model for manipulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ManipulationModelKind {
+    /// The reduced-order model: exact velocity tracking, the object's own dynamics, capsule
+    /// contact resolved on the object (controller `manipulation::ReducedManipulation`).
+    #[default]
+    Reduced,
+    /// rapier3d, the simulated world's engine: the object and its contact with the hand,
+    /// the hand posed by the arm's kinematics each step.
+    Rapier,
+}
+
+impl ManipulationModelKind {
+    /// Name used in reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Reduced => "reduced",
+            Self::Rapier => "rapier",
+        }
+    }
+}
+
+/// `[manipulation]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ManipulationConfig {
+    /// Rollout model. Default `"reduced"`.
+    pub model: ManipulationModelKind,
+    /// Reaching: translation tracking weight of the (pre-)grasp frame. Default 100.
+    pub reach_w_lin: f64,
+    /// Reaching: rotation tracking weight. Default 10.
+    pub reach_w_ang: f64,
+    /// Manipulation: translation tracking weight (stay on the handle). Default 50 (the
+    /// paper's 1 lets the finger slide off the bar in our world).
+    pub manip_w_lin: f64,
+    /// Manipulation: rotation tracking weight. Default 5 (paper 0).
+    pub manip_w_ang: f64,
+    /// Contact indicator while reaching (collision avoidance, eq. 26): cost per step in which
+    /// the hand touches the object. Default 10.
+    pub contact_weight: f64,
+    /// Cost per metre of penetration the object cannot give way to (pushing against a limit
+    /// or a rigid part), every phase. Default 100.
+    pub blocked_weight: f64,
+    /// Object configuration error weight (eq. 29): w |e| (|e| + object_linear). Default 20.
+    pub object_weight: f64,
+    /// Linear part of the object error term: with 0 the term is the paper's squared error,
+    /// whose pull vanishes near the target; a linear part keeps the samples pulling the last
+    /// few degrees. Default 1.
+    pub object_linear: f64,
+    /// Panel in the base's footprint (plus margin): cost weight * (0.05 + depth in m).
+    /// Default 100.
+    pub base_collision_weight: f64,
+    /// Joint-limit constant (eq. 27). Default 10 (the reference 1000 makes one violating
+    /// sample stretch the adaptive temperature's cost range so far that the others weigh
+    /// almost alike).
+    pub joint_limit_constant: f64,
+    /// Joint-limit quadratic weight. Default 100.
+    pub joint_limit_quadratic: f64,
+    /// The joint-limit cost starts this far inside each arm joint's limits (rad or m), so
+    /// that the samples see a limit coming (the elbow folding as a door swings towards the
+    /// robot) and move the base instead. Default 0.15.
+    pub joint_limit_margin: f64,
+    /// Reach without cost (m, eq. 28). Default 0.85.
+    pub r_max: f64,
+    /// Shortest reach without cost (m): the arm's mount kept at least this far from the tip
+    /// (the reach term, eq. 28, bounded from below too), so that the base backs away as a
+    /// door swings towards the robot instead of folding the arm. Default 0.55.
+    pub r_min: f64,
+    /// Reach constant. Default 10.
+    pub reach_constant: f64,
+    /// Reach quadratic weight. Default 1000.
+    pub reach_quadratic: f64,
+    /// Pre-grasp reached: position tolerance (m). Default 0.05.
+    pub approach_tolerance_m: f64,
+    /// Grasp reached (the finger behind the bar): position tolerance (m). Default 0.03.
+    pub grasp_tolerance_m: f64,
+    /// Orientation tolerance of both (rad). Default 0.2.
+    pub orientation_tolerance_rad: f64,
+    /// The stage cost "stops improving" when its best over this window (s) is within
+    /// `stall_improvement` (relative) of the best before it; the phase then switches if the
+    /// tip is within twice its tolerance. Default 1.0.
+    pub stall_window_s: f64,
+    /// Relative improvement below which the cost has stalled. Default 0.02.
+    pub stall_improvement: f64,
+    /// Contact lost: the tip further than this from the grasp frame during manipulation (m);
+    /// the planner goes back to reaching. Default 0.08.
+    pub lost_distance_m: f64,
+    /// Margin kept between the panel and the base's footprint (m). Default 0.05.
+    pub base_margin_m: f64,
+}
+
+impl Default for ManipulationConfig {
+    fn default() -> Self {
+        Self {
+            model: ManipulationModelKind::Reduced,
+            reach_w_lin: 100.0,
+            reach_w_ang: 10.0,
+            manip_w_lin: 50.0,
+            manip_w_ang: 5.0,
+            contact_weight: 10.0,
+            blocked_weight: 100.0,
+            object_weight: 20.0,
+            object_linear: 1.0,
+            base_collision_weight: 100.0,
+            joint_limit_constant: 10.0,
+            joint_limit_quadratic: 100.0,
+            joint_limit_margin: 0.15,
+            r_max: 0.85,
+            r_min: 0.55,
+            reach_constant: 10.0,
+            reach_quadratic: 1000.0,
+            approach_tolerance_m: 0.05,
+            grasp_tolerance_m: 0.03,
+            orientation_tolerance_rad: 0.2,
+            stall_window_s: 1.0,
+            stall_improvement: 0.02,
+            lost_distance_m: 0.08,
+            base_margin_m: 0.05,
+        }
+    }
+}
+
+impl ManipulationConfig {
+    pub(crate) fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        for (k, v) in [
+            ("reach_w_lin", self.reach_w_lin),
+            ("reach_w_ang", self.reach_w_ang),
+            ("manip_w_lin", self.manip_w_lin),
+            ("manip_w_ang", self.manip_w_ang),
+            ("contact_weight", self.contact_weight),
+            ("blocked_weight", self.blocked_weight),
+            ("object_weight", self.object_weight),
+            ("object_linear", self.object_linear),
+            ("base_collision_weight", self.base_collision_weight),
+            ("joint_limit_constant", self.joint_limit_constant),
+            ("joint_limit_quadratic", self.joint_limit_quadratic),
+            ("reach_constant", self.reach_constant),
+            ("reach_quadratic", self.reach_quadratic),
+        ] {
+            check_range(file, &format!("manipulation.{k}"), v, 0.0, 1e9)?;
+        }
+        for (k, v, lo, hi) in [
+            ("r_max", self.r_max, 0.0, 100.0),
+            ("r_min", self.r_min, 0.0, self.r_max),
+            ("approach_tolerance_m", self.approach_tolerance_m, 1e-4, 1.0),
+            ("grasp_tolerance_m", self.grasp_tolerance_m, 1e-4, 1.0),
+            (
+                "orientation_tolerance_rad",
+                self.orientation_tolerance_rad,
+                1e-4,
+                3.2,
+            ),
+            ("stall_window_s", self.stall_window_s, 0.01, 60.0),
+            ("stall_improvement", self.stall_improvement, 0.0, 1.0),
+            ("lost_distance_m", self.lost_distance_m, 1e-3, 10.0),
+            ("base_margin_m", self.base_margin_m, 0.0, 1.0),
+            ("joint_limit_margin", self.joint_limit_margin, 0.0, 1.0),
+        ] {
+            check_range(file, &format!("manipulation.{k}"), v, lo, hi)?;
+        }
+        Ok(())
+    }
+}
