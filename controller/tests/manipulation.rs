@@ -135,7 +135,12 @@ fn a_drawer_follows_the_hook_along_its_slide() {
 #[test]
 fn each_phase_weighs_what_the_paper_says() {
     let (cfg, m, q) = setup("door");
-    let mut cost = ManipulationCost::new(&cfg.manipulation, m.object.clone(), &m.robot);
+    let mut cost = ManipulationCost::new(
+        &cfg.manipulation,
+        m.object.clone(),
+        &m.robot,
+        &cfg.robot.start_q[3..],
+    );
     let at_handle = start(&m, &q, 0.3);
     // reaching: tracking of the pre-grasp frame dominates; at the grasp, the pre-grasp is
     // 16 cm away
@@ -175,4 +180,32 @@ fn each_phase_weighs_what_the_paper_says() {
     let mut hit = at_handle;
     hit.base_collision = 0.02;
     assert!(cost.stage(&hit, &[], 0) > far + cfg.manipulation.base_collision_weight * 0.05);
+}
+
+#[test]
+fn the_hook_may_point_either_way_along_the_bar() {
+    let (cfg, m, _) = setup("door");
+    let mut cost = ManipulationCost::new(
+        &cfg.manipulation,
+        m.object.clone(),
+        &m.robot,
+        &cfg.robot.start_q[3..],
+    );
+    cost.phase = Phase::Insert;
+    let g = m.object.grasp_at(0.3);
+    let mut turned = g;
+    for row in 0..3 {
+        turned.r[row * 3] = -turned.r[row * 3];
+        turned.r[row * 3 + 1] = -turned.r[row * 3 + 1];
+    }
+    assert!(cost.tracking_cost(0.3, &g) < 1e-12);
+    assert!(cost.tracking_cost(0.3, &turned) < 1e-12);
+    assert_eq!(cost.nearest_tracked_frame(0.3, &turned).r, turned.r);
+    // a quarter turn is not a grasp
+    let mut quarter = g;
+    for row in 0..3 {
+        quarter.r[row * 3] = g.r[row * 3 + 1];
+        quarter.r[row * 3 + 1] = -g.r[row * 3];
+    }
+    assert!(cost.tracking_cost(0.3, &quarter) > 1.0);
 }

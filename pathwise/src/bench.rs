@@ -261,7 +261,12 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
         let mut depth = f64::NEG_INFINITY;
         reduced.contacts(&x0.robot.ee, &o.motion(oq), |c| depth = depth.max(c.depth));
         extra = json!({"object": a.object, "object_q": oq, "start_contact_depth_m": depth});
-        let mut cost = ManipulationCost::new(&cfg.manipulation, o.clone(), &robot);
+        let mut cost = ManipulationCost::new(
+            &cfg.manipulation,
+            o.clone(),
+            &robot,
+            &cfg.robot.start_q[3..],
+        );
         cost.phase = Phase::Manipulate;
         if a.model == "reduced" {
             time_iterations(params, reduced, x0, cost, a.seconds)?

@@ -47,6 +47,7 @@ pub fn build(
             "step_us_p50": b.step_us_p50,
             "watchdog_stops": b.watchdog_stops,
             "watchdog_steps": b.watchdog_steps,
+            "pushes": b.pushes,
             "max_measured_velocity_ratio": b.max_measured_velocity_ratio,
             "max_position_limit_violation": b.max_position_limit_violation,
             "stats_available": o.bridge.is_some(),

@@ -132,3 +132,35 @@ fn bad_planner_parameters_are_refused_with_key_and_range() {
         );
     }
 }
+
+#[test]
+fn an_unknown_object_and_a_bad_catalogue_entry_are_refused_by_name() {
+    let env = test_env!("badobject");
+    let o = env.run(&["sim", "door", "--object", "sofa"], LIMIT);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("sofa") && e.contains("drawer") && e.contains("dishwasher"),
+        "{e}"
+    );
+    // a catalogue whose hook is not perpendicular to the finger
+    let cat = env.path("objects.toml");
+    let door = pathwise_shared::config::OBJECTS_TOML
+        .split("[[object]]")
+        .nth(1)
+        .unwrap()
+        .replace(
+            "hook_direction = [0.0, 0.0, 1.0]",
+            "hook_direction = [0.0, 1.0, 0.0]",
+        );
+    std::fs::write(&cat, format!("[[object]]{door}")).unwrap();
+    let o = env.run(&["sim", "door", "--objects", cat.to_str().unwrap()], LIMIT);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("objects.toml")
+            && e.contains("sim.object.hook_direction")
+            && e.contains("perpendicular"),
+        "{e}"
+    );
+}

@@ -121,7 +121,12 @@ impl PhaseSwitch {
             }
             // stuck short of the grasp: back out and come again
             Phase::Insert if stalled => Some(Phase::Approach),
-            Phase::Manipulate if err(grasp).0 > c.lost_distance_m => {
+            // the hand has lost the handle, or manipulates without moving the object while
+            // its tip is off the grasp (not hooked): reach for it again
+            Phase::Manipulate
+                if err(grasp).0 > c.lost_distance_m
+                    || (stalled && err(grasp).0 > 1.5 * c.grasp_tolerance_m) =>
+            {
                 self.contact_losses += 1;
                 Some(Phase::Approach)
             }
@@ -191,5 +196,49 @@ mod tests {
             Some(Phase::Approach)
         );
         assert_eq!(sw.contact_losses, 1);
+    }
+
+    #[test]
+    fn a_stalled_insertion_backs_out_and_a_stalled_pull_off_the_grasp_reaches_again() {
+        let cfg = ManipulationConfig::default();
+        let mut sw = PhaseSwitch::new(&cfg);
+        let pre = at([1.0, 0.16, 0.0]);
+        let grasp = at([1.0, 0.0, 0.0]);
+        assert_eq!(sw.update(0.0, &pre, &pre, &grasp, 1.0), Some(Phase::Insert));
+        // stuck 10 cm short of the grasp with a flat cost: after two windows, back out
+        let stuck = at([1.0, 0.1, 0.0]);
+        let mut t = 0.0;
+        let mut next = None;
+        while next.is_none() && t < 5.0 {
+            t += 0.01;
+            next = sw.update(t, &stuck, &grasp, &grasp, 3.0);
+        }
+        assert_eq!(next, Some(Phase::Approach));
+        assert!(
+            t >= 2.0 * cfg.stall_window_s - 0.02,
+            "only after the cost has stalled: {t}"
+        );
+        // pulling with the tip 5 cm off the grasp and nothing moving: reach again
+        let mut sw = PhaseSwitch::new(&cfg);
+        sw.update(0.0, &pre, &pre, &grasp, 1.0);
+        sw.update(0.1, &grasp, &grasp, &grasp, 1.0);
+        assert_eq!(sw.phase, Phase::Manipulate);
+        let off = at([1.0, 0.05, 0.0]);
+        let mut t = 0.1;
+        let mut next = None;
+        while next.is_none() && t < 5.0 {
+            t += 0.01;
+            next = sw.update(t, &off, &grasp, &grasp, 2.0);
+        }
+        assert_eq!(next, Some(Phase::Approach));
+        assert_eq!(sw.contact_losses, 1);
+        // while the object moves (the cost falls) the same tip keeps pulling
+        let mut sw = PhaseSwitch::new(&cfg);
+        sw.update(0.0, &pre, &pre, &grasp, 1.0);
+        sw.update(0.1, &grasp, &grasp, &grasp, 1.0);
+        for i in 0..400 {
+            let t = 0.1 + i as f64 * 0.01;
+            assert_eq!(sw.update(t, &off, &grasp, &grasp, 10.0 * (-t).exp()), None);
+        }
     }
 }

@@ -55,16 +55,28 @@ pub struct ManipulationCost {
     reach: ReachCost,
     lower: [f64; MAX_ARM_DOF],
     upper: [f64; MAX_ARM_DOF],
+    nominal: [f64; MAX_ARM_DOF],
     n: usize,
 }
 
 impl ManipulationCost {
-    /// Weights from `cfg`, joint limits from `robot`.
+    /// Weights from `cfg`, joint limits from `robot`; the posture term pulls towards the arm's
+    /// joints in `nominal` (missing entries: the middle of the joint's range).
     pub fn new(
         cfg: &ManipulationConfig,
         object: ObjectModel,
         robot: &KinematicManipulator,
+        nominal: &[f64],
     ) -> Self {
+        let mut nom = [0.0; MAX_ARM_DOF];
+        for (i, l) in robot.limits.iter().enumerate() {
+            let middle = if l.lower.is_finite() && l.upper.is_finite() {
+                (l.lower + l.upper) / 2.0
+            } else {
+                0.0
+            };
+            nom[i] = nominal.get(i).copied().unwrap_or(middle);
+        }
         let mut lower = [f64::NEG_INFINITY; MAX_ARM_DOF];
         let mut upper = [f64::INFINITY; MAX_ARM_DOF];
         for (i, l) in robot.limits.iter().enumerate() {
@@ -88,6 +100,7 @@ impl ManipulationCost {
             cfg: cfg.clone(),
             lower,
             upper,
+            nominal: nom,
             n: robot.arm_dof(),
         }
     }
@@ -116,7 +129,61 @@ impl ManipulationCost {
     }
 }
 
+/// (position error, rotation angle to `t`, rotation angle to `t` turned half about its z).
+#[inline]
+fn errors_either_roll(t: &Frame, f: &Frame) -> (f64, f64, f64) {
+    let dp =
+        ((f.p[0] - t.p[0]).powi(2) + (f.p[1] - t.p[1]).powi(2) + (f.p[2] - t.p[2]).powi(2)).sqrt();
+    // column-wise inner products: trace(R*^T R) = c0 + c1 + c2; turned: -c0 - c1 + c2
+    let col = |j: usize| t.r[j] * f.r[j] + t.r[3 + j] * f.r[3 + j] + t.r[6 + j] * f.r[6 + j];
+    let (c0, c1, c2) = (col(0), col(1), col(2));
+    let angle = |tr: f64| ((tr - 1.0) * 0.5).clamp(-1.0, 1.0).acos();
+    (dp, angle(c0 + c1 + c2), angle(-c0 - c1 + c2))
+}
+
 impl ManipulationCost {
+    /// Tracking (eq. 25) of the current phase's frame, with the hook pointing either way
+    /// along the bar (the frame or the frame turned half about the finger): whichever the
+    /// tip is nearer to.
+    #[inline]
+    pub fn tracking_cost(&self, q: f64, tip: &Frame) -> f64 {
+        let t = self.tracking(q);
+        let (dp, a, b) = errors_either_roll(&t.target, tip);
+        let a = a.min(b);
+        t.w_lin * dp * dp + t.w_ang * a * a
+    }
+
+    /// The current phase's frame at object configuration `q`, turned the way (hook along the
+    /// bar either way) nearer to `tip`.
+    pub fn nearest_tracked_frame(&self, q: f64, tip: &Frame) -> Frame {
+        let t = self.tracked_frame(q);
+        let (_, a, b) = errors_either_roll(&t, tip);
+        if a <= b {
+            t
+        } else {
+            let mut f = t;
+            for row in 0..3 {
+                f.r[row * 3] = -f.r[row * 3];
+                f.r[row * 3 + 1] = -f.r[row * 3 + 1];
+            }
+            f
+        }
+    }
+
+    /// Posture: squared distance of the arm's joints from the nominal configuration.
+    #[inline]
+    fn posture(&self, q: &[f64]) -> f64 {
+        if self.cfg.posture_weight == 0.0 {
+            return 0.0;
+        }
+        let d: f64 = q
+            .iter()
+            .zip(&self.nominal)
+            .map(|(q, n)| (q - n) * (q - n))
+            .sum();
+        self.cfg.posture_weight * d
+    }
+
     /// The reach term's lower bound: the tip closer than `r_min` to the arm's mount.
     #[inline]
     fn too_close(&self, mount: &[f64; 3], ee: &Frame) -> f64 {
@@ -137,12 +204,13 @@ impl Cost<ManipulationState> for ManipulationCost {
     fn stage(&self, x: &ManipulationState, _u: &[f64], _i: usize) -> f64 {
         let n = self.n;
         let r = &x.robot;
-        let mut c = self.tracking(x.object_q).cost(&r.ee)
+        let mut c = self.tracking_cost(x.object_q, &r.ee)
             + self
                 .joint_limits
                 .cost(&r.q[..n], &self.lower[..n], &self.upper[..n])
             + self.reach.cost(&r.mount, &r.ee)
             + self.too_close(&r.mount, &r.ee)
+            + self.posture(&r.q[..n])
             + self.cfg.blocked_weight * x.blocked;
         if x.base_collision > 0.0 {
             // graded, so that the samples learn which way is out
@@ -155,8 +223,15 @@ impl Cost<ManipulationState> for ManipulationCost {
                     c += self.cfg.contact_weight;
                 }
             }
-            // object configuration error (eq. 29)
+            // object configuration error (eq. 29), and the finger kept in the gap
             Phase::Manipulate => {
+                let g = self.object.grasp_at(x.object_q);
+                let along = (0..3)
+                    .map(|i| (r.ee.p[i] - g.p[i]) * g.r[i * 3 + 2])
+                    .sum::<f64>();
+                if along < 0.0 {
+                    c += self.cfg.manip_withdrawal_weight * along * along;
+                }
                 let e = (x.object_q - self.object.target).abs();
                 c += self.cfg.object_weight * e * (e + self.cfg.object_linear);
             }

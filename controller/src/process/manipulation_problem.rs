@@ -48,8 +48,18 @@ impl ManipulationProblem<ReducedManipulation> {
 impl<D> ManipulationProblem<D> {
     /// The task of `cfg` with states built by `reduced`.
     pub fn new(cfg: &PathwiseConfig, reduced: &ReducedManipulation, map: JointMap) -> Self {
+        let nominal: Vec<f64> = map
+            .arm
+            .iter()
+            .map(|&j| cfg.robot.start_q.get(j).copied().unwrap_or(0.0))
+            .collect();
         Self {
-            cost: ManipulationCost::new(&cfg.manipulation, reduced.object.clone(), &reduced.robot),
+            cost: ManipulationCost::new(
+                &cfg.manipulation,
+                reduced.object.clone(),
+                &reduced.robot,
+                &nominal,
+            ),
             phases: PhaseSwitch::new(&cfg.manipulation),
             reduced: reduced.clone(),
             map,
@@ -91,7 +101,7 @@ where
     }
 
     fn prepare(&mut self, t: f64, x0: &ManipulationState) -> bool {
-        let tracked = self.cost.tracked_frame(x0.object_q);
+        let tracked = self.cost.nearest_tracked_frame(x0.object_q, &x0.robot.ee);
         let grasp = self.cost.object.grasp_at(x0.object_q);
         let stage = self.cost.stage(x0, &[], 0);
         if let Some(p) = self.phases.update(t, &x0.robot.ee, &tracked, &grasp, stage) {

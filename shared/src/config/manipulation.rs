@@ -39,11 +39,16 @@ pub struct ManipulationConfig {
     pub reach_w_lin: f64,
     /// Reaching: rotation tracking weight. Default 10.
     pub reach_w_ang: f64,
-    /// Manipulation: translation tracking weight (stay on the handle). Default 50 (the
+    /// Manipulation: translation tracking weight (stay on the handle). Default 100 (the
     /// paper's 1 lets the finger slide off the bar in our world).
     pub manip_w_lin: f64,
-    /// Manipulation: rotation tracking weight. Default 5 (paper 0).
+    /// Manipulation: rotation tracking weight. Default 10 (paper 0).
     pub manip_w_ang: f64,
+    /// Manipulation: weight of the squared withdrawal of the tip along the finger (out of the
+    /// gap, towards the bar), on top of the tracking: the object does not care where along
+    /// the finger the bar presses, so without it the samples let the finger slide out until it
+    /// loses the bar. Default 1000.
+    pub manip_withdrawal_weight: f64,
     /// Contact indicator while reaching (collision avoidance, eq. 26): cost per step in which
     /// the hand touches the object. Default 10.
     pub contact_weight: f64,
@@ -71,6 +76,10 @@ pub struct ManipulationConfig {
     pub joint_limit_margin: f64,
     /// Reach without cost (m, eq. 28). Default 0.85.
     pub r_max: f64,
+    /// Posture: weight of the squared distance of the arm's joints from the robot's start
+    /// configuration (`robot.start_q`), which keeps the redundant arm out of contorted
+    /// configurations that end at a joint limit. Default 0.02.
+    pub posture_weight: f64,
     /// Shortest reach without cost (m): the arm's mount kept at least this far from the tip
     /// (the reach term, eq. 28, bounded from below too), so that the base backs away as a
     /// door swings towards the robot instead of folding the arm. Default 0.55.
@@ -104,8 +113,9 @@ impl Default for ManipulationConfig {
             model: ManipulationModelKind::Reduced,
             reach_w_lin: 100.0,
             reach_w_ang: 10.0,
-            manip_w_lin: 50.0,
-            manip_w_ang: 5.0,
+            manip_w_lin: 100.0,
+            manip_w_ang: 10.0,
+            manip_withdrawal_weight: 1000.0,
             contact_weight: 10.0,
             blocked_weight: 100.0,
             object_weight: 20.0,
@@ -114,6 +124,7 @@ impl Default for ManipulationConfig {
             joint_limit_constant: 10.0,
             joint_limit_quadratic: 100.0,
             joint_limit_margin: 0.15,
+            posture_weight: 0.02,
             r_max: 0.85,
             r_min: 0.55,
             reach_constant: 10.0,
@@ -136,10 +147,12 @@ impl ManipulationConfig {
             ("reach_w_ang", self.reach_w_ang),
             ("manip_w_lin", self.manip_w_lin),
             ("manip_w_ang", self.manip_w_ang),
+            ("manip_withdrawal_weight", self.manip_withdrawal_weight),
             ("contact_weight", self.contact_weight),
             ("blocked_weight", self.blocked_weight),
             ("object_weight", self.object_weight),
             ("object_linear", self.object_linear),
+            ("posture_weight", self.posture_weight),
             ("base_collision_weight", self.base_collision_weight),
             ("joint_limit_constant", self.joint_limit_constant),
             ("joint_limit_quadratic", self.joint_limit_quadratic),

@@ -1,0 +1,85 @@
+//! Whole-body manipulation in the multi-process simulation: controller, tracker and bridge as
+//! separate processes on the simulated clock; the robot opens an articulated object through
+//! contact (finger behind the handle's bar), and finds the handle again when a push knocks
+//! it off. Outcomes are read from the simulated world (object configuration, velocities).
+
+use pathwise_tests::{f, test_env};
+
+/// Opened at least this far (rad) through contact: every measured run opened it further
+/// (0.8-1.6 rad within 60 s; the full 1.57 in 4 of 6 seeds, see the README).
+const DOOR_OPENED: f64 = 0.5;
+
+fn phases(r: &serde_json::Value) -> Vec<String> {
+    r["task"]["phases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["phase"].as_str().unwrap().to_string())
+        .collect()
+}
+
+fn common_checks(r: &serde_json::Value) {
+    assert!(f(r, "lowlevel.max_velocity_ratio") <= 1.0);
+    assert!(f(r, "simbridge.max_position_limit_violation") <= 1e-6);
+    assert_eq!(f(r, "lowlevel.rejected_plans"), 0.0);
+    assert_eq!(r["ipc"]["leftover_services"], serde_json::json!([]));
+    for p in r["processes"].as_array().unwrap() {
+        assert_eq!(p["exit_code"], 0, "{p}");
+    }
+    assert_eq!(r["planner"]["model"], "reduced");
+    assert_eq!(f(r, "planner.rollouts"), 20.0);
+    assert_eq!(f(r, "planner.horizon_steps"), 67.0);
+}
+
+#[test]
+fn the_drawer_is_pulled_open_by_its_handle() {
+    let env = test_env!("drawer");
+    let (out, r) = env.sim(&["door", "--object", "drawer", "--seed", "4"], 300);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(r["command"], "sim door", "{stderr}");
+    common_checks(&r);
+    assert!(
+        out.status.success(),
+        "sim door --object drawer failed:\n{stderr}"
+    );
+    assert_eq!(r["success"], true);
+    assert!((f(&r, "task.object_final") - 0.5).abs() <= 0.02);
+    assert!(f(&r, "task.time_to_success_s") <= 60.0);
+    // reached, slid in, then pulled
+    let p = phases(&r);
+    assert_eq!(&p[..3], ["approach", "insert", "manipulate"], "{p:?}");
+}
+
+#[test]
+fn the_door_swings_open_by_hooking_its_handle() {
+    let env = test_env!("door");
+    let (out, r) = env.sim(&["door", "--seed", "2"], 300);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(r["command"], "sim door", "{stderr}");
+    common_checks(&r);
+    assert!(phases(&r).iter().any(|p| p == "manipulate"));
+    // the door moved through the contact only: it has no drive of its own
+    assert!(f(&r, "task.object_max") > DOOR_OPENED, "{stderr}");
+}
+
+#[test]
+fn a_push_knocks_the_hand_off_the_handle_and_the_planner_takes_it_again() {
+    let env = test_env!("disturb");
+    let (out, r) = env.sim(
+        &["door", "--object", "drawer", "--seed", "2", "--disturb"],
+        300,
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(r["command"], "sim door", "{stderr}");
+    common_checks(&r);
+    let d = &r["task"]["disturbance"];
+    assert_eq!(d["knocked_off"], true, "{d}");
+    assert!(f(d, "max_tip_distance_m") > 0.08);
+    assert!(
+        d["regrasp_s"].as_f64().is_some(),
+        "never took the handle again: {d}"
+    );
+    assert!(f(&r, "simbridge.pushes") >= 1.0);
+    assert!(out.status.success(), "{stderr}");
+    assert_eq!(r["success"], true);
+}
