@@ -119,7 +119,16 @@ fn bad_planner_parameters_are_refused_with_key_and_range() {
         assert!(base.contains(from), "case {i}: the base config changed");
         let cfg = env.path(&format!("planner{i}.toml"));
         std::fs::write(&cfg, base.replacen(from, to, 1)).unwrap();
-        let o = env.run(&["controller", "--config", cfg.to_str().unwrap()], LIMIT);
+        let o = env.run(
+            &[
+                "controller",
+                "--task",
+                "reach",
+                "--config",
+                cfg.to_str().unwrap(),
+            ],
+            LIMIT,
+        );
         assert_eq!(o.status.code(), Some(2), "case {i}: {}", stderr(&o));
         let e = stderr(&o);
         assert!(

@@ -9,6 +9,7 @@ mod phase_switch;
 mod rapier_model;
 mod reduced;
 mod task_cost;
+mod wrist;
 
 pub use contact_start::{in_contact_configuration, inverse_kinematics};
 pub use geometry::{capsule_capsule, closest_points_segments, Capsule, ContactPoint, OrientedBox};
@@ -18,3 +19,4 @@ pub use phase_switch::{PhaseSwitch, StallDetector};
 pub use rapier_model::RapierManipulation;
 pub use reduced::{BaseFootprint, ManipulationState, ReducedManipulation};
 pub use task_cost::{ManipulationCost, Phase};
+pub use wrist::WristGeometry;

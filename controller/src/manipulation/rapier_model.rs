@@ -236,5 +236,6 @@ impl Dynamics for RapierManipulation {
         };
         s.step += 1;
         s.base_collision = self.reduced.base_collision(s);
+        s.wrist_collision = self.reduced.wrist_collision(s);
     }
 }

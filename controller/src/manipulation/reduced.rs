@@ -8,6 +8,7 @@
 use super::geometry::{capsule_capsule, dot, ContactPoint, OrientedBox, V3};
 use super::hand::{HandGeometry, MAX_HAND_CAPSULES};
 use super::object_model::ObjectModel;
+use super::wrist::WristGeometry;
 use super::Capsule;
 use crate::kinematic::{Frame, KinematicManipulator, KinematicState};
 use crate::model::Dynamics;
@@ -28,6 +29,8 @@ pub struct ManipulationState {
     pub contact_depth: f64,
     /// How deep the panel reaches into the base's footprint (m; 0: clear).
     pub base_collision: f64,
+    /// How deep the wrist's links reach into the object's panel (m; 0: clear).
+    pub wrist_collision: f64,
     /// Steps rolled out from the start state (0: the start state itself).
     pub step: u32,
 }
@@ -62,6 +65,8 @@ pub struct ReducedManipulation {
     pub base: BaseFootprint,
     /// Safety margin kept between the panel and the base (m). Default 0.05.
     pub base_margin: f64,
+    /// The wrist's links (none: not checked).
+    pub wrist: Option<WristGeometry>,
 }
 
 /// Points of the panel's mid-plane checked against the base: corners and edge midpoints.
@@ -86,9 +91,11 @@ impl ReducedManipulation {
             blocked: 0.0,
             contact_depth: f64::NEG_INFINITY,
             base_collision: 0.0,
+            wrist_collision: 0.0,
             step: 0,
         };
         s.base_collision = self.base_collision(&s);
+        s.wrist_collision = self.wrist_collision(&s);
         s
     }
 
@@ -125,6 +132,33 @@ impl ReducedManipulation {
             f(panel.sphere_contact(c.a, c.radius));
             f(panel.sphere_contact(c.b, c.radius));
         }
+    }
+
+    /// How deep the wrist's capsules (their end spheres) reach into the panel (m; 0: clear).
+    pub fn wrist_collision(&self, s: &ManipulationState) -> f64 {
+        let Some(w) = &self.wrist else {
+            return 0.0;
+        };
+        let m = self.object.motion(s.object_q);
+        let p = &self.object.panel;
+        let panel = OrientedBox {
+            centre: m.apply(&p.centre),
+            axes: m
+                .mul(&Frame {
+                    r: p.axes,
+                    p: [0.0; 3],
+                })
+                .r,
+            half: p.half,
+        };
+        let q_last = s.robot.q[self.robot.arm_dof().saturating_sub(1)];
+        let mut worst: f64 = 0.0;
+        w.placed(&s.robot.ee, q_last, |c| {
+            worst = worst
+                .max(panel.sphere_contact(c.a, c.radius).depth)
+                .max(panel.sphere_contact(c.b, c.radius).depth);
+        });
+        worst
     }
 
     /// How deep the panel reaches into the base's footprint plus margin (m; 0: clear).
@@ -206,6 +240,7 @@ impl Dynamics for ReducedManipulation {
         s.blocked = blocked;
         s.contact_depth = deepest;
         s.base_collision = self.base_collision(s);
+        s.wrist_collision = self.wrist_collision(s);
         s.step += 1;
     }
 }

@@ -212,6 +212,9 @@ impl Cost<ManipulationState> for ManipulationCost {
             + self.too_close(&r.mount, &r.ee)
             + self.posture(&r.q[..n])
             + self.cfg.blocked_weight * x.blocked;
+        if x.wrist_collision > 0.0 {
+            c += self.cfg.wrist_collision_weight * (0.05 + x.wrist_collision);
+        }
         if x.base_collision > 0.0 {
             // graded, so that the samples learn which way is out
             c += self.cfg.base_collision_weight * (0.05 + x.base_collision);
@@ -225,12 +228,14 @@ impl Cost<ManipulationState> for ManipulationCost {
             }
             // object configuration error (eq. 29), and the finger kept in the gap
             Phase::Manipulate => {
-                let g = self.object.grasp_at(x.object_q);
-                let along = (0..3)
-                    .map(|i| (r.ee.p[i] - g.p[i]) * g.r[i * 3 + 2])
-                    .sum::<f64>();
-                if along < 0.0 {
-                    c += self.cfg.manip_withdrawal_weight * along * along;
+                if self.cfg.manip_withdrawal_weight > 0.0 {
+                    let g = self.object.grasp_at(x.object_q);
+                    let along = (0..3)
+                        .map(|i| (r.ee.p[i] - g.p[i]) * g.r[i * 3 + 2])
+                        .sum::<f64>();
+                    if along < 0.0 {
+                        c += self.cfg.manip_withdrawal_weight * along * along;
+                    }
                 }
                 let e = (x.object_q - self.object.target).abs();
                 c += self.cfg.object_weight * e * (e + self.cfg.object_linear);

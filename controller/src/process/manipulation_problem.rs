@@ -6,7 +6,7 @@ use super::{ControllerError, JointMap, Problem};
 use crate::kinematic::{KinematicManipulator, MAX_ARM_DOF};
 use crate::manipulation::{
     BaseFootprint, HandGeometry, ManipulationCost, ManipulationState, ObjectModel, PhaseSwitch,
-    ReducedManipulation,
+    ReducedManipulation, WristGeometry,
 };
 use crate::model::{Cost, Dynamics};
 use crate::mppi::Mppi;
@@ -35,7 +35,18 @@ impl ManipulationProblem<ReducedManipulation> {
     ) -> Result<ReducedManipulation, ControllerError> {
         let hand = HandGeometry::from_description(desc, &cfg.kinematic.tip_link)
             .map_err(|e| ControllerError::Input(e.to_string()))?;
+        let wrist = if cfg.manipulation.wrist_collision_weight > 0.0 {
+            WristGeometry::from_description(
+                desc,
+                &cfg.kinematic.arm_root,
+                &cfg.kinematic.tip_link,
+                &hand.link,
+            )
+        } else {
+            None
+        };
         Ok(ReducedManipulation {
+            wrist,
             robot,
             object: ObjectModel::from(&cfg.sim.object),
             hand,

@@ -47,7 +47,8 @@ pub struct ManipulationConfig {
     /// Manipulation: weight of the squared withdrawal of the tip along the finger (out of the
     /// gap, towards the bar), on top of the tracking: the object does not care where along
     /// the finger the bar presses, so without it the samples let the finger slide out until it
-    /// loses the bar. Default 1000.
+    /// loses the bar. Default 0 (off): at 1000 the door succeeded in 2 of 8 seeds instead of
+    /// 5 of 8 — it held the finger in but pulled less.
     pub manip_withdrawal_weight: f64,
     /// Contact indicator while reaching (collision avoidance, eq. 26): cost per step in which
     /// the hand touches the object. Default 10.
@@ -64,6 +65,9 @@ pub struct ManipulationConfig {
     /// Panel in the base's footprint (plus margin): cost weight * (0.05 + depth in m).
     /// Default 100.
     pub base_collision_weight: f64,
+    /// The wrist's links (the two next to the hand) in the panel: cost weight * (0.05 + depth
+    /// in m); 0 leaves the wrist out of the planner's model. Default 100.
+    pub wrist_collision_weight: f64,
     /// Joint-limit constant (eq. 27). Default 10 (the reference 1000 makes one violating
     /// sample stretch the adaptive temperature's cost range so far that the others weigh
     /// almost alike).
@@ -115,12 +119,13 @@ impl Default for ManipulationConfig {
             reach_w_ang: 10.0,
             manip_w_lin: 100.0,
             manip_w_ang: 10.0,
-            manip_withdrawal_weight: 1000.0,
+            manip_withdrawal_weight: 0.0,
             contact_weight: 10.0,
             blocked_weight: 100.0,
             object_weight: 20.0,
             object_linear: 1.0,
             base_collision_weight: 100.0,
+            wrist_collision_weight: 100.0,
             joint_limit_constant: 10.0,
             joint_limit_quadratic: 100.0,
             joint_limit_margin: 0.15,
@@ -154,6 +159,7 @@ impl ManipulationConfig {
             ("object_linear", self.object_linear),
             ("posture_weight", self.posture_weight),
             ("base_collision_weight", self.base_collision_weight),
+            ("wrist_collision_weight", self.wrist_collision_weight),
             ("joint_limit_constant", self.joint_limit_constant),
             ("joint_limit_quadratic", self.joint_limit_quadratic),
             ("reach_constant", self.reach_constant),

@@ -1,0 +1,190 @@
+//! The wrist as the planner's rollouts see it: the collision shapes of the links next to the
+//! hand (the link the last arm joint moves, and the link before it), placed from the tip frame
+//! and the last joint's angle, so that a plan does not press the wrist into the object's panel
+//! (the sim's arm collides with it; the hand alone is not the whole story near a door's edge).
+
+use super::geometry::{Capsule, V3};
+use super::hand::MAX_HAND_CAPSULES;
+use crate::kinematic::Frame;
+use pathwise_shared::model::{CollisionShape, JointKind, RobotDescription, SerialChain};
+
+/// Wrist capsules: those rigid with the tip, and those of the link before the last joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WristGeometry {
+    /// Capsules in the tip frame (the last joint's child link and everything fixed to it,
+    /// the hand itself excluded).
+    pub rigid: [Capsule; MAX_HAND_CAPSULES],
+    /// Number of `rigid`.
+    pub n_rigid: usize,
+    /// Capsules of the link before the last joint, in that link's frame.
+    pub before: [Capsule; MAX_HAND_CAPSULES],
+    /// Number of `before`.
+    pub n_before: usize,
+    /// Tip frame -> the last joint's frame (after its rotation).
+    tip_to_joint: Frame,
+    /// The last joint's origin in the link before it, inverted.
+    origin_inv: Frame,
+}
+
+fn capsule_of(f: &Frame, shape: &CollisionShape) -> Option<Capsule> {
+    Some(match shape {
+        CollisionShape::Box { size } => Capsule::from_box(f.p, &f.r, [size.x, size.y, size.z]),
+        CollisionShape::Capsule { radius, length }
+        | CollisionShape::Cylinder { radius, length } => {
+            let a: V3 = [0.0, 0.0, -length / 2.0];
+            let b: V3 = [0.0, 0.0, length / 2.0];
+            Capsule {
+                a: f.apply(&a),
+                b: f.apply(&b),
+                radius: *radius,
+            }
+        }
+        CollisionShape::Sphere { radius } => Capsule {
+            a: f.p,
+            b: f.p,
+            radius: *radius,
+        },
+        CollisionShape::Mesh { .. } => return None,
+    })
+}
+
+impl WristGeometry {
+    /// From the chain `arm_root` -> `tip` of `desc`; `hand_link` (whose shapes the hand model
+    /// has) is left out. `None` when the last joint is not a revolute joint about z or no
+    /// link near the wrist has shapes.
+    pub fn from_description(
+        desc: &RobotDescription,
+        arm_root: &str,
+        tip: &str,
+        hand_link: &str,
+    ) -> Option<Self> {
+        let chain = SerialChain::new(desc, Some(arm_root), tip).ok()?;
+        let last = chain.elements.iter().rposition(|e| e.dof.is_some())?;
+        let e = &chain.elements[last];
+        let z = e.axis.into_inner();
+        if !matches!(e.kind, JointKind::Revolute | JointKind::Continuous)
+            || (z.z - 1.0).abs() > 1e-9
+        {
+            return None;
+        }
+        let empty = Capsule {
+            a: [0.0; 3],
+            b: [0.0; 3],
+            radius: 0.0,
+        };
+        let mut w = WristGeometry {
+            rigid: [empty; MAX_HAND_CAPSULES],
+            n_rigid: 0,
+            before: [empty; MAX_HAND_CAPSULES],
+            n_before: 0,
+            tip_to_joint: Frame::IDENTITY,
+            origin_inv: Frame::from_isometry(&e.origin.inverse()),
+        };
+        // joint frame (after rotation) -> tip
+        let mut joint_to_tip = nalgebra::Isometry3::identity();
+        for el in &chain.elements[last + 1..] {
+            joint_to_tip *= el.origin;
+        }
+        let tip_to_joint = joint_to_tip.inverse();
+        w.tip_to_joint = Frame::from_isometry(&tip_to_joint);
+        // links rigid with the tip: the last joint's child and the fixed links after it
+        let mut to_link = nalgebra::Isometry3::identity(); // joint frame -> link frame
+        for (k, el) in chain.elements[last..].iter().enumerate() {
+            if k > 0 {
+                to_link *= el.origin;
+            }
+            if el.child == hand_link {
+                break;
+            }
+            let Some(link) = desc.link(&el.child) else {
+                continue;
+            };
+            for (origin, shape) in &link.collisions {
+                let f = Frame::from_isometry(&(tip_to_joint * to_link * origin));
+                if let Some(c) = capsule_of(&f, shape) {
+                    if w.n_rigid < MAX_HAND_CAPSULES {
+                        w.rigid[w.n_rigid] = c;
+                        w.n_rigid += 1;
+                    }
+                }
+            }
+        }
+        // the link before the last joint
+        let before = if last == 0 {
+            arm_root.to_string()
+        } else {
+            chain.elements[last - 1].child.clone()
+        };
+        if let Some(link) = desc.link(&before) {
+            for (origin, shape) in &link.collisions {
+                if let Some(c) = capsule_of(&Frame::from_isometry(origin), shape) {
+                    if w.n_before < MAX_HAND_CAPSULES {
+                        w.before[w.n_before] = c;
+                        w.n_before += 1;
+                    }
+                }
+            }
+        }
+        (w.n_rigid + w.n_before > 0).then_some(w)
+    }
+
+    /// Calls `f` with every wrist capsule placed for tip frame `tip` and last joint angle `q`.
+    #[inline]
+    pub fn placed(&self, tip: &Frame, q: f64, mut f: impl FnMut(Capsule)) {
+        let place = |t: &Frame, c: &Capsule| Capsule {
+            a: t.apply(&c.a),
+            b: t.apply(&c.b),
+            radius: c.radius,
+        };
+        for c in &self.rigid[..self.n_rigid] {
+            f(place(tip, c));
+        }
+        if self.n_before > 0 {
+            // joint frame before its rotation: undo Rz(q), then the joint's origin
+            let (s, c) = q.sin_cos();
+            let unrot = Frame {
+                r: [c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0],
+                p: [0.0; 3],
+            };
+            let link = tip
+                .mul(&self.tip_to_joint)
+                .mul(&unrot)
+                .mul(&self.origin_inv);
+            for c in &self.before[..self.n_before] {
+                f(place(&link, c));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_wrist_capsules_sit_where_the_full_kinematics_put_them() {
+        let desc = RobotDescription::royal_panda();
+        let w = WristGeometry::from_description(&desc, "panda_link0", "hand_tip", "panda_hand")
+            .unwrap();
+        assert_eq!(
+            (w.n_rigid, w.n_before),
+            (1, 1),
+            "link 7 rigid with the tip, link 6 before it"
+        );
+        let q = [0.3, -0.5, 0.2, -2.0, 0.4, 1.8, -0.7];
+        let arm = SerialChain::new(&desc, Some("panda_link0"), "hand_tip").unwrap();
+        let tip = Frame::from_isometry(&arm.forward_kinematics(&q));
+        let l6 = SerialChain::new(&desc, Some("panda_link0"), "panda_link6").unwrap();
+        let link6 = Frame::from_isometry(&l6.forward_kinematics(&q[..6]));
+        let want = link6.apply(&w.before[0].a);
+        let mut got = Vec::new();
+        w.placed(&tip, q[6], |c| got.push(c));
+        for i in 0..3 {
+            assert!(
+                (got[1].a[i] - want[i]).abs() < 1e-9,
+                "{:?} vs {want:?}",
+                got[1].a
+            );
+        }
+    }
+}
