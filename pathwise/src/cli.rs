@@ -86,7 +86,8 @@ pub struct SimCommon {
     pub prefix: Option<String>,
     /// Faults to inject: comma-separated EVENT@TIME in simulated seconds, e.g.
     /// kill-controller@5s,restart@7s. Events: kill-controller, stop-controller,
-    /// cont-controller, kill-lowlevel, kill-simbridge, restart.
+    /// cont-controller, kill-lowlevel, kill-simbridge, restart, corrupt-plan (the controller
+    /// publishes corrupt plans for one second).
     #[arg(long)]
     pub fault: Option<String>,
     /// Wall-clock limit of the run (s).

@@ -16,6 +16,9 @@ pub enum FaultKind {
     KillSimbridge,
     /// Start again every process killed so far.
     Restart,
+    /// The controller publishes corrupt plans (NaN, wrong dimensions, a time base far off)
+    /// for one second of the clock (SIGUSR1 to the controller).
+    CorruptPlan,
 }
 
 /// One scheduled fault.
@@ -43,10 +46,11 @@ pub fn parse_faults(list: &str) -> Result<Vec<Fault>, String> {
             "kill-lowlevel" => FaultKind::KillLowlevel,
             "kill-simbridge" => FaultKind::KillSimbridge,
             "restart" => FaultKind::Restart,
+            "corrupt-plan" => FaultKind::CorruptPlan,
             other => {
                 return Err(format!(
                     "--fault: unknown event '{other}'; allowed: kill-controller, stop-controller, \
-                     cont-controller, kill-lowlevel, kill-simbridge, restart"
+                     cont-controller, kill-lowlevel, kill-simbridge, restart, corrupt-plan"
                 ))
             }
         };

@@ -35,8 +35,11 @@ pub struct SimDoorArgs {
     /// Knock the hand off the handle when the object is halfway to its target.
     #[arg(long)]
     pub disturb: bool,
-    /// Push of the disturbance (N).
-    #[arg(long, default_value_t = 80.0)]
+    /// Push of the disturbance (N) along the finger, out of the gap; half of it again upwards.
+    /// 40 N knocks the hand about 0.25 m off the handle; at 80 N the push whips the light
+    /// wrist past its velocity limits (an external impulse, but the measured-velocity check
+    /// would rightly flag it).
+    #[arg(long, default_value_t = 40.0)]
     pub disturb_force: f64,
     /// Duration of the push (s of simulated time).
     #[arg(long, default_value_t = 0.3)]

@@ -195,6 +195,7 @@ pub fn run_stack(
                     killed.push(i);
                 }
                 FaultKind::StopController => roles[CONTROLLER].signal(libc::SIGSTOP),
+                FaultKind::CorruptPlan => roles[CONTROLLER].signal(libc::SIGUSR1),
                 FaultKind::ContController => roles[CONTROLLER].signal(libc::SIGCONT),
                 FaultKind::Restart => {
                     for i in killed.drain(..) {

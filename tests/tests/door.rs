@@ -83,3 +83,31 @@ fn a_push_knocks_the_hand_off_the_handle_and_the_planner_takes_it_again() {
     assert!(out.status.success(), "{stderr}");
     assert_eq!(r["success"], true);
 }
+
+#[test]
+fn a_second_of_corrupt_plans_is_rejected_and_the_drawer_still_opens() {
+    let env = test_env!("corrupt");
+    let (out, r) = env.sim(
+        &[
+            "door",
+            "--object",
+            "drawer",
+            "--seed",
+            "4",
+            "--fault",
+            "corrupt-plan@6s",
+        ],
+        300,
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(r["command"], "sim door", "{stderr}");
+    assert_eq!(r["faults"][0]["kind"], "corrupt-plan");
+    assert!(r["faults"][0]["injected_at_s"].as_f64().is_some());
+    // one second of plans at 100 Hz, every one rejected, none actuated: the velocity
+    // commands stayed within the limits
+    let rejected = f(&r, "lowlevel.rejected_plans");
+    assert!((90.0..=110.0).contains(&rejected), "rejected {rejected}");
+    assert!(f(&r, "lowlevel.max_velocity_ratio") <= 1.0);
+    assert!(out.status.success(), "{stderr}");
+    assert_eq!(r["success"], true);
+}

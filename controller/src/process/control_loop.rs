@@ -59,6 +59,12 @@ pub fn control_loop<P: Problem>(
     let state_sub = ipc::latest_subscriber::<RobotState>(&node, &names.state()).map_err(ipc_err)?;
     let task_sub = ipc::latest_subscriber::<Task>(&node, &names.task()).map_err(ipc_err)?;
     let stop = pathwise_shared::rt::termination_flag();
+    // fault injection (`--fault corrupt-plan`): SIGUSR1 makes the next second of the clock's
+    // plans corrupt, so that the tracker's rejection is exercised end to end
+    let corrupt = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let _ = pathwise_shared::rt::register_flag(libc::SIGUSR1, std::sync::Arc::clone(&corrupt));
+    let mut corrupt_until_ns = i64::MIN;
+    let mut corrupt_sent = 0u64;
     let producer = ipc::new_producer_id();
     let n = mppi.steps();
     let dt_ns = (mppi.params().dt * 1e9).round() as i64;
@@ -118,7 +124,23 @@ pub fn control_loop<P: Problem>(
         plan.header = Header::new(seq, producer, state.header.stamp_ns);
         plan.state_seq = state.header.seq;
         plan.t0_ns = state.header.stamp_ns;
-        let _ = plan_pub.send_copy(plan);
+        if corrupt.swap(false, Ordering::Relaxed) {
+            corrupt_until_ns = state.header.stamp_ns + 1_000_000_000;
+            tracing::warn!("controller: fault injection: corrupt plans for 1 s");
+        }
+        if state.header.stamp_ns < corrupt_until_ns {
+            // cycle through NaN, too many joints, a time base far in the future
+            let mut bad = plan;
+            match corrupt_sent % 3 {
+                0 => bad.u[0][0] = f64::NAN,
+                1 => bad.n_dof = pathwise_shared::MAX_DOF as u32 + 1,
+                _ => bad.t0_ns += 3_600_000_000_000,
+            }
+            corrupt_sent += 1;
+            let _ = plan_pub.send_copy(bad);
+        } else {
+            let _ = plan_pub.send_copy(plan);
+        }
         let ms = (monotonic_ns() - wall0) as f64 * 1e-6;
         let tt = st.times;
         let stage_us = [

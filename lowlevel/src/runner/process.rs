@@ -56,8 +56,10 @@ impl LowlevelError {
 }
 
 /// Wall time without a new state after which the simulated-clock loop declares the bridge
-/// lost and commands a stop.
-const SIM_STATE_LOST_WALL_NS: i64 = 50_000_000;
+/// lost and commands a stop. Longer than the bridge holds the clock for a slow planner (2 s,
+/// `simbridge --planner-gate`): a held simulated clock is a frozen world, not a lost bridge
+/// (at 50 ms every planner hiccup above that stopped the robot, 6-24 times per `sim door`).
+const SIM_STATE_LOST_WALL_NS: i64 = 2_500_000_000;
 /// Poll interval of the simulated-clock loop while waiting for the next state.
 const SIM_POLL: Duration = Duration::from_micros(15);
 /// Poll interval once no state has come for [`SIM_IDLE_AFTER_NS`] (the clock is held, e.g. by
