@@ -44,6 +44,10 @@ pub struct SimDoorArgs {
     /// Duration of the push (s of simulated time).
     #[arg(long, default_value_t = 0.3)]
     pub disturb_duration: f64,
+    /// Start the base off its configured pose by up to 0.2 m in x and y and 0.3 rad in yaw,
+    /// drawn from the seed (the reliability test of the issue).
+    #[arg(long)]
+    pub start_jitter: bool,
     /// Simulated seconds the object must stay within tolerance before the run ends.
     #[arg(long, default_value_t = 0.5)]
     pub hold: f64,
@@ -247,6 +251,25 @@ fn resolve_config(
     if let Some(s) = args.seed {
         cfg.planner.seed = s;
     }
+    if args.start_jitter {
+        // the base's start pose, uniformly within +-0.2 m and +-0.3 rad, from the seed
+        let mut z = cfg.planner.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
+        let mut uniform = || {
+            // splitmix64
+            z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut x = z;
+            x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            x ^= x >> 31;
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (dx, dy, dyaw) = (0.2 * uniform(), 0.2 * uniform(), 0.3 * uniform());
+        if cfg.robot.start_q.len() >= 3 {
+            cfg.robot.start_q[0] += dx;
+            cfg.robot.start_q[1] += dy;
+            cfg.robot.start_q[2] += dyaw;
+        }
+    }
     let text = toml::to_string(&cfg)
         .map_err(|e| format!("cannot write the resolved configuration: {e}"))?;
     let path = run_dir.join("config.toml");
@@ -377,7 +400,8 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
         "sim door",
         ok,
         json!({"object": cfg.sim.object.name, "seed": cfg.planner.seed,
-               "clock": opts.clock.as_str(), "disturb": args.disturb}),
+               "clock": opts.clock.as_str(), "disturb": args.disturb,
+               "base_start": &cfg.robot.start_q[..cfg.robot.start_q.len().min(3)]}),
         json!({
             "kind": "manipulation",
             "object_target": object.target,
