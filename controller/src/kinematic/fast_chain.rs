@@ -61,6 +61,27 @@ impl Frame {
         ]
     }
 
+    /// The rotation by the angle with sine `s` and cosine `c` about the unit axis `a`
+    /// (Rodrigues), no translation.
+    #[inline]
+    pub fn axis_angle(a: [f64; 3], s: f64, c: f64) -> Frame {
+        let v = 1.0 - c;
+        Frame {
+            r: [
+                c + a[0] * a[0] * v,
+                a[0] * a[1] * v - a[2] * s,
+                a[0] * a[2] * v + a[1] * s,
+                a[1] * a[0] * v + a[2] * s,
+                c + a[1] * a[1] * v,
+                a[1] * a[2] * v - a[0] * s,
+                a[2] * a[0] * v - a[1] * s,
+                a[2] * a[1] * v + a[0] * s,
+                c + a[2] * a[2] * v,
+            ],
+            p: [0.0; 3],
+        }
+    }
+
     /// The inverse of this rigid transform.
     #[inline]
     pub fn inverse_rigid(&self) -> Frame {
@@ -246,22 +267,7 @@ impl FastChain {
                 }
                 Motion::Revolute(i, a) => {
                     let (s, c) = sc[i];
-                    let v = 1.0 - c;
-                    let rot = Frame {
-                        r: [
-                            c + a[0] * a[0] * v,
-                            a[0] * a[1] * v - a[2] * s,
-                            a[0] * a[2] * v + a[1] * s,
-                            a[1] * a[0] * v + a[2] * s,
-                            c + a[1] * a[1] * v,
-                            a[1] * a[2] * v - a[0] * s,
-                            a[2] * a[0] * v - a[1] * s,
-                            a[2] * a[1] * v + a[0] * s,
-                            c + a[2] * a[2] * v,
-                        ],
-                        p: [0.0; 3],
-                    };
-                    t = t.mul(&rot);
+                    t = t.mul(&Frame::axis_angle(a, s, c));
                 }
                 Motion::Prismatic(i, a) => {
                     for row in 0..3 {

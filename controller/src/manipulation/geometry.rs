@@ -68,6 +68,33 @@ impl Capsule {
     }
 }
 
+impl Capsule {
+    /// The capsule of a URDF collision shape placed by `f`: boxes along their long side,
+    /// capsules and cylinders along their z, spheres as zero-length capsules; `None` for
+    /// meshes (not loaded).
+    pub fn from_shape(
+        f: &crate::kinematic::Frame,
+        shape: &pathwise_shared::model::CollisionShape,
+    ) -> Option<Self> {
+        use pathwise_shared::model::CollisionShape;
+        Some(match shape {
+            CollisionShape::Box { size } => Self::from_box(f.p, &f.r, [size.x, size.y, size.z]),
+            CollisionShape::Capsule { radius, length }
+            | CollisionShape::Cylinder { radius, length } => Self {
+                a: f.apply(&[0.0, 0.0, -length / 2.0]),
+                b: f.apply(&[0.0, 0.0, length / 2.0]),
+                radius: *radius,
+            },
+            CollisionShape::Sphere { radius } => Self {
+                a: f.p,
+                b: f.p,
+                radius: *radius,
+            },
+            CollisionShape::Mesh { .. } => return None,
+        })
+    }
+}
+
 /// Closest points of the segments p1-q1 and p2-q2: (point on the first, point on the second).
 #[inline]
 pub fn closest_points_segments(p1: V3, q1: V3, p2: V3, q2: V3) -> (V3, V3) {

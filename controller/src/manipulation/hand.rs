@@ -1,9 +1,9 @@
 //! The end effector's collision shapes as capsules in the tip frame, read from the robot
 //! description (the links from the last one with collision shapes down to the tip).
 
-use super::geometry::{Capsule, V3};
+use super::geometry::Capsule;
 use crate::kinematic::Frame;
-use pathwise_shared::model::{CollisionShape, ModelError, RobotDescription, SerialChain};
+use pathwise_shared::model::{ModelError, RobotDescription, SerialChain};
 
 /// Most hand capsules a model keeps.
 pub const MAX_HAND_CAPSULES: usize = 6;
@@ -50,26 +50,8 @@ impl HandGeometry {
                 break;
             }
             let f = Frame::from_isometry(&(tip_from_hand * origin));
-            let c = match shape {
-                CollisionShape::Box { size } => {
-                    Capsule::from_box(f.p, &f.r, [size.x, size.y, size.z])
-                }
-                CollisionShape::Capsule { radius, length }
-                | CollisionShape::Cylinder { radius, length } => {
-                    let half: V3 = [0.0, 0.0, length / 2.0];
-                    let neg: V3 = [0.0, 0.0, -length / 2.0];
-                    Capsule {
-                        a: f.apply(&neg),
-                        b: f.apply(&half),
-                        radius: *radius,
-                    }
-                }
-                CollisionShape::Sphere { radius } => Capsule {
-                    a: f.p,
-                    b: f.p,
-                    radius: *radius,
-                },
-                CollisionShape::Mesh { .. } => continue,
+            let Some(c) = Capsule::from_shape(&f, shape) else {
+                continue;
             };
             capsules[n] = c;
             n += 1;

@@ -118,19 +118,7 @@ impl ObjectModel {
             },
             ObjectKind::Revolute => {
                 let (s, c) = q.sin_cos();
-                let a = self.axis;
-                let v = 1.0 - c;
-                let r = [
-                    c + a[0] * a[0] * v,
-                    a[0] * a[1] * v - a[2] * s,
-                    a[0] * a[2] * v + a[1] * s,
-                    a[1] * a[0] * v + a[2] * s,
-                    c + a[1] * a[1] * v,
-                    a[1] * a[2] * v - a[0] * s,
-                    a[2] * a[0] * v - a[1] * s,
-                    a[2] * a[1] * v + a[0] * s,
-                    c + a[2] * a[2] * v,
-                ];
+                let r = Frame::axis_angle(self.axis, s, c).r;
                 // p -> o + R (p - o)
                 let ro = Frame { r, p: [0.0; 3] }.apply(&self.origin);
                 Frame {

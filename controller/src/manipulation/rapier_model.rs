@@ -11,8 +11,8 @@ use super::reduced::{ManipulationState, ReducedManipulation};
 use crate::kinematic::Frame;
 use crate::model::Dynamics;
 use pathwise_shared::config::PathwiseConfig;
-use pathwise_shared::model::{CollisionShape, ModelError, SerialChain};
-use pathwise_simbridge::world::ObjectSim;
+use pathwise_shared::model::{ModelError, SerialChain};
+use pathwise_simbridge::world::{builder_rotation_fix, shape_collider, ObjectSim};
 use rapier3d::prelude::*;
 
 /// Collision group of the hand.
@@ -101,23 +101,11 @@ impl RapierManipulation {
             .expect("the hand link exists")
             .collisions
         {
-            let b = match shape {
-                CollisionShape::Box { size } => ColliderBuilder::cuboid(
-                    size.x as f32 / 2.0,
-                    size.y as f32 / 2.0,
-                    size.z as f32 / 2.0,
-                ),
-                CollisionShape::Capsule { radius, length } => {
-                    ColliderBuilder::capsule_z(*length as f32 / 2.0, *radius as f32)
-                }
-                CollisionShape::Cylinder { radius, length } => {
-                    ColliderBuilder::cylinder(*length as f32 / 2.0, *radius as f32)
-                }
-                CollisionShape::Sphere { radius } => ColliderBuilder::ball(*radius as f32),
-                CollisionShape::Mesh { .. } => continue,
+            let Some(b) = shape_collider(shape) else {
+                continue;
             };
             let c = b
-                .position(pose(&Frame::from_isometry(origin)))
+                .position(pose(&Frame::from_isometry(origin)) * builder_rotation_fix(shape))
                 .friction(cfg.sim.hand_friction as f32)
                 .friction_combine_rule(CoefficientCombineRule::Min)
                 .collision_groups(groups)

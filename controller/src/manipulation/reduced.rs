@@ -116,8 +116,19 @@ impl ReducedManipulation {
             b: m.apply(&h.b),
             radius: h.radius,
         };
+        let panel = self.panel_at(m);
+        for c in &placed[..self.hand.n] {
+            f(capsule_capsule(c, &handle));
+            f(panel.sphere_contact(c.a, c.radius));
+            f(panel.sphere_contact(c.b, c.radius));
+        }
+    }
+
+    /// The object's panel at motion `m`.
+    #[inline]
+    fn panel_at(&self, m: &Frame) -> OrientedBox {
         let p = &self.object.panel;
-        let panel = OrientedBox {
+        OrientedBox {
             centre: m.apply(&p.centre),
             axes: m
                 .mul(&Frame {
@@ -126,11 +137,6 @@ impl ReducedManipulation {
                 })
                 .r,
             half: p.half,
-        };
-        for c in &placed[..self.hand.n] {
-            f(capsule_capsule(c, &handle));
-            f(panel.sphere_contact(c.a, c.radius));
-            f(panel.sphere_contact(c.b, c.radius));
         }
     }
 
@@ -140,17 +146,7 @@ impl ReducedManipulation {
             return 0.0;
         };
         let m = self.object.motion(s.object_q);
-        let p = &self.object.panel;
-        let panel = OrientedBox {
-            centre: m.apply(&p.centre),
-            axes: m
-                .mul(&Frame {
-                    r: p.axes,
-                    p: [0.0; 3],
-                })
-                .r,
-            half: p.half,
-        };
+        let panel = self.panel_at(&m);
         let q_last = s.robot.q[self.robot.arm_dof().saturating_sub(1)];
         let mut worst: f64 = 0.0;
         w.placed(&s.robot.ee, q_last, |c| {

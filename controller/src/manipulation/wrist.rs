@@ -3,10 +3,10 @@
 //! and the last joint's angle, so that a plan does not press the wrist into the object's panel
 //! (the sim's arm collides with it; the hand alone is not the whole story near a door's edge).
 
-use super::geometry::{Capsule, V3};
+use super::geometry::Capsule;
 use super::hand::MAX_HAND_CAPSULES;
 use crate::kinematic::Frame;
-use pathwise_shared::model::{CollisionShape, JointKind, RobotDescription, SerialChain};
+use pathwise_shared::model::{JointKind, RobotDescription, SerialChain};
 
 /// Wrist capsules: those rigid with the tip, and those of the link before the last joint.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,28 +24,6 @@ pub struct WristGeometry {
     tip_to_joint: Frame,
     /// The last joint's origin in the link before it, inverted.
     origin_inv: Frame,
-}
-
-fn capsule_of(f: &Frame, shape: &CollisionShape) -> Option<Capsule> {
-    Some(match shape {
-        CollisionShape::Box { size } => Capsule::from_box(f.p, &f.r, [size.x, size.y, size.z]),
-        CollisionShape::Capsule { radius, length }
-        | CollisionShape::Cylinder { radius, length } => {
-            let a: V3 = [0.0, 0.0, -length / 2.0];
-            let b: V3 = [0.0, 0.0, length / 2.0];
-            Capsule {
-                a: f.apply(&a),
-                b: f.apply(&b),
-                radius: *radius,
-            }
-        }
-        CollisionShape::Sphere { radius } => Capsule {
-            a: f.p,
-            b: f.p,
-            radius: *radius,
-        },
-        CollisionShape::Mesh { .. } => return None,
-    })
 }
 
 impl WristGeometry {
@@ -101,7 +79,7 @@ impl WristGeometry {
             };
             for (origin, shape) in &link.collisions {
                 let f = Frame::from_isometry(&(tip_to_joint * to_link * origin));
-                if let Some(c) = capsule_of(&f, shape) {
+                if let Some(c) = Capsule::from_shape(&f, shape) {
                     if w.n_rigid < MAX_HAND_CAPSULES {
                         w.rigid[w.n_rigid] = c;
                         w.n_rigid += 1;
@@ -117,7 +95,7 @@ impl WristGeometry {
         };
         if let Some(link) = desc.link(&before) {
             for (origin, shape) in &link.collisions {
-                if let Some(c) = capsule_of(&Frame::from_isometry(origin), shape) {
+                if let Some(c) = Capsule::from_shape(&Frame::from_isometry(origin), shape) {
                     if w.n_before < MAX_HAND_CAPSULES {
                         w.before[w.n_before] = c;
                         w.n_before += 1;

@@ -10,5 +10,5 @@ mod sim_world;
 pub use any_world::AnyWorld;
 pub use kinematic_world::KinematicWorld;
 pub use object::ObjectSim;
-pub use robot::RobotSim;
+pub use robot::{builder_rotation_fix, shape_collider, RobotSim};
 pub use sim_world::{SimWorld, WorldError};

@@ -82,20 +82,9 @@ impl RobotSim {
             );
             below_hand |= e.child == hand_link;
             for (origin, shape) in &spec.collisions {
-                let builder = match shape {
-                    CollisionShape::Box { size } => ColliderBuilder::cuboid(
-                        size.x as f32 / 2.0,
-                        size.y as f32 / 2.0,
-                        size.z as f32 / 2.0,
-                    ),
-                    CollisionShape::Capsule { radius, length } => {
-                        ColliderBuilder::capsule_z(*length as f32 / 2.0, *radius as f32)
-                    }
-                    CollisionShape::Cylinder { radius, length } => {
-                        ColliderBuilder::cylinder(*length as f32 / 2.0, *radius as f32)
-                    }
-                    CollisionShape::Sphere { radius } => ColliderBuilder::ball(*radius as f32),
-                    CollisionShape::Mesh { .. } => continue, // meshes are not loaded
+                // meshes are not loaded
+                let Some(builder) = shape_collider(shape) else {
+                    continue;
                 };
                 let mut c = builder
                     .position(pose(origin) * builder_rotation_fix(shape))
@@ -290,9 +279,29 @@ impl RobotSim {
     }
 }
 
+/// A collider for a URDF collision shape, in the shape's own frame (place it with
+/// `pose(origin) * builder_rotation_fix(shape)`); `None` for meshes, which are not loaded.
+pub fn shape_collider(shape: &CollisionShape) -> Option<ColliderBuilder> {
+    Some(match shape {
+        CollisionShape::Box { size } => ColliderBuilder::cuboid(
+            size.x as f32 / 2.0,
+            size.y as f32 / 2.0,
+            size.z as f32 / 2.0,
+        ),
+        CollisionShape::Capsule { radius, length } => {
+            ColliderBuilder::capsule_z(*length as f32 / 2.0, *radius as f32)
+        }
+        CollisionShape::Cylinder { radius, length } => {
+            ColliderBuilder::cylinder(*length as f32 / 2.0, *radius as f32)
+        }
+        CollisionShape::Sphere { radius } => ColliderBuilder::ball(*radius as f32),
+        CollisionShape::Mesh { .. } => return None,
+    })
+}
+
 /// Rapier's cylinder is along y, URDF's along z; boxes, capsules (built along z) and spheres
 /// need nothing.
-fn builder_rotation_fix(shape: &CollisionShape) -> Pose {
+pub fn builder_rotation_fix(shape: &CollisionShape) -> Pose {
     match shape {
         CollisionShape::Cylinder { .. } => {
             Pose::from_rotation(Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2))
