@@ -103,10 +103,14 @@ fn a_second_of_corrupt_plans_is_rejected_and_the_drawer_still_opens() {
     assert_eq!(r["command"], "sim door", "{stderr}");
     assert_eq!(r["faults"][0]["kind"], "corrupt-plan");
     assert!(r["faults"][0]["injected_at_s"].as_f64().is_some());
-    // one second of plans at 100 Hz, every one rejected, none actuated: the velocity
-    // commands stayed within the limits
+    // one second of plans at the planning rate, every one rejected, none actuated: the
+    // velocity commands stayed within the limits
     let rejected = f(&r, "lowlevel.rejected_plans");
-    assert!((90.0..=110.0).contains(&rejected), "rejected {rejected}");
+    let rate = f(&r, "planner.sim_rate_hz");
+    assert!(
+        (0.9 * rate..=1.1 * rate).contains(&rejected),
+        "rejected {rejected} at {rate} Hz"
+    );
     assert!(f(&r, "lowlevel.max_velocity_ratio") <= 1.0);
     assert!(out.status.success(), "{stderr}");
     assert_eq!(r["success"], true);

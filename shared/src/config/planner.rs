@@ -187,7 +187,9 @@ pub struct KinematicConfig {
     /// The end effector. Default `"hand_tip"`.
     pub tip_link: String,
     /// Simulated-clock planning rate (Hz of simulated time): the bridge holds the clock until
-    /// the plan of each period is out, so runs do not depend on machine load. Default 100.
+    /// the plan of each period is out, so runs do not depend on machine load. Default 200 (the
+    /// door with a jittered start: 10 of 10 seeds at 200 Hz, 4 of 10 at 100 Hz; the reaching
+    /// task's `config/kinematic.toml` sets 100).
     pub sim_rate_hz: f64,
 }
 
@@ -197,7 +199,7 @@ impl Default for KinematicConfig {
             base_link: "base_link".into(),
             arm_root: "panda_link0".into(),
             tip_link: "hand_tip".into(),
-            sim_rate_hz: 100.0,
+            sim_rate_hz: 200.0,
         }
     }
 }
