@@ -9,6 +9,7 @@ pub mod cli;
 pub mod faults;
 pub mod inspect;
 pub mod plan_tool;
+pub mod planner_task;
 pub mod report;
 pub mod sim_door;
 pub mod sim_reach;

@@ -4,10 +4,10 @@
 //! replanning test). Success: the object within its tolerance of the target within the run's
 //! simulated seconds, and no command beyond a joint's limit.
 
+use crate::planner_task::{controller_args, finish, PlannerTask};
 use crate::stack::{run_stack, Observer};
 use pathwise_controller::kinematic::Frame;
 use pathwise_controller::manipulation::ObjectModel;
-use pathwise_controller::process::ControllerSummary;
 use pathwise_shared::config::{config_path, object_catalogue, PathwiseConfig};
 use pathwise_shared::ipc::{self, LatestPublisher, LatestSubscriber};
 use pathwise_shared::model::SerialChain;
@@ -309,22 +309,16 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
     std::fs::create_dir_all(&opts.run_dir).map_err(|e| e.to_string())?;
     let (cfg, config_file) = resolve_config(args, &opts.run_dir)?;
     opts.config = Some(config_file);
-    let desc = cfg.robot_description().map_err(|e| e.to_string())?;
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
-        .map_err(|e| e.to_string())?;
-    let names = ServiceNames::new(&opts.prefix);
-    let node = ipc::node("door-task").map_err(|e| e.to_string())?;
-    let task_pub = ipc::sole_publisher::<Task>(&node, &names.task()).map_err(|e| e.to_string())?;
-    let push_pub = ipc::sole_publisher::<Disturbance>(&node, &names.disturbance())
-        .map_err(|e| e.to_string())?;
-    let stats_sub = ipc::latest_subscriber::<PlannerStats>(&node, &names.planner_stats())
-        .map_err(|e| e.to_string())?;
-    opts.bridge_extra = vec![
-        "--planner-gate".into(),
-        (1.0 / cfg.kinematic.sim_rate_hz).to_string(),
-    ];
-    let controller_stats = opts.run_dir.join("controller.json");
-    let _ = std::fs::remove_file(&controller_stats);
+    let PlannerTask {
+        node,
+        task_pub,
+        stats_sub,
+        chain,
+        controller_stats,
+    } = PlannerTask::open(&cfg, &mut opts, "door-task")?;
+    let push_pub =
+        ipc::sole_publisher::<Disturbance>(&node, &ServiceNames::new(&opts.prefix).disturbance())
+            .map_err(|e| e.to_string())?;
     let object = ObjectModel::from(&cfg.sim.object);
     let mut obs = DoorObserver {
         q: object.limits[0],
@@ -352,13 +346,7 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
         disturbance: None,
         timeline: Vec::new(),
     };
-    let controller = vec![
-        "controller".to_string(),
-        "--task".into(),
-        "manipulation".into(),
-        "--stats".into(),
-        controller_stats.display().to_string(),
-    ];
+    let controller = controller_args("manipulation", &controller_stats);
     let mut outcome = run_stack(&mut opts, controller, &mut obs)?;
     let o = obs;
     let (q_final, success_at, phases, disturbance, stats, max_q) = (
@@ -381,11 +369,7 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
     }
     let _ = std::fs::write(&timeline_path, csv);
     drop(o);
-    drop(node);
-    outcome.leftover_services = ipc::services_under(&format!("{}/", opts.prefix));
-    let ctl: Option<ControllerSummary> = std::fs::read_to_string(&controller_stats)
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok());
+    let ctl = finish(node, &controller_stats, &opts, &mut outcome);
     let t = outcome.tracker.clone().unwrap_or_default();
     let task_ok = success_at.is_some();
     let ok = task_ok

@@ -2,13 +2,12 @@
 //! effector visits a sequence of target poses around the robot (paper Fig. 3). A target counts
 //! as reached under 2 cm and 0.05 rad.
 
+use crate::planner_task::{controller_args, finish, PlannerTask};
 use crate::stack::{run_stack, Observer};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
-use pathwise_controller::process::ControllerSummary;
 use pathwise_shared::config::{config_path, PathwiseConfig};
 use pathwise_shared::ipc::{self, LatestPublisher, LatestSubscriber};
 use pathwise_shared::model::SerialChain;
-use pathwise_shared::services::ServiceNames;
 use pathwise_shared::{Header, Plan, PlannerStats, RobotState, Task};
 use serde::Deserialize;
 use serde_json::json;
@@ -249,18 +248,13 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
     };
     let cfg = PathwiseConfig::load(Some(&config_file)).map_err(|e| e.to_string())?;
     opts.config = Some(config_file);
-    let desc = cfg.robot_description().map_err(|e| e.to_string())?;
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
-        .map_err(|e| e.to_string())?;
-    let names = ServiceNames::new(&opts.prefix);
-    let node = ipc::node("reach-tasks").map_err(|e| e.to_string())?;
-    let task_pub = ipc::sole_publisher::<Task>(&node, &names.task()).map_err(|e| e.to_string())?;
-    let stats_sub = ipc::latest_subscriber::<PlannerStats>(&node, &names.planner_stats())
-        .map_err(|e| e.to_string())?;
-    let period = 1.0 / cfg.kinematic.sim_rate_hz;
-    opts.bridge_extra = vec!["--planner-gate".into(), period.to_string()];
-    let controller_stats = opts.run_dir.join("controller.json");
-    let _ = std::fs::remove_file(&controller_stats);
+    let PlannerTask {
+        node,
+        task_pub,
+        stats_sub,
+        chain,
+        controller_stats,
+    } = PlannerTask::open(&cfg, &mut opts, "reach-tasks")?;
     let isos: Vec<(Target, Isometry3<f64>)> = targets
         .iter()
         .map(|t| {
@@ -296,13 +290,7 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
         planner_stats: PlannerStats::default(),
         last_t: 0.0,
     };
-    let controller = vec![
-        "controller".to_string(),
-        "--task".into(),
-        "reach".into(),
-        "--stats".into(),
-        controller_stats.display().to_string(),
-    ];
+    let controller = controller_args("reach", &controller_stats);
     // the sequence ends the run early: the observer's done time caps it
     let seconds = args.seconds;
     opts.seconds = seconds;
@@ -310,20 +298,11 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
     // the launcher's own task and statistics ports go first, then nothing may remain
     let (results, done_at) = (std::mem::take(&mut obs.results), obs.done_at);
     drop(obs);
-    drop(node);
-    outcome.leftover_services = ipc::services_under(&format!("{}/", opts.prefix));
-    struct Done {
-        results: Vec<TargetResult>,
-        done_at: Option<f64>,
-    }
-    let obs = Done { results, done_at };
-    let ctl: Option<ControllerSummary> = std::fs::read_to_string(&controller_stats)
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok());
-    let reachable_ok = obs.results.iter().all(|r| r.reached || r.unreachable);
+    let ctl = finish(node, &controller_stats, &opts, &mut outcome);
+    let reachable_ok = results.iter().all(|r| r.reached || r.unreachable);
     let t = outcome.tracker.clone().unwrap_or_default();
     let ok = reachable_ok
-        && obs.results.iter().any(|r| r.reached)
+        && results.iter().any(|r| r.reached)
         && t.max_velocity_ratio <= 1.0
         && outcome.unexpected_exits.is_empty()
         && !outcome.timed_out
@@ -333,15 +312,15 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
         "sim reach",
         ok,
         json!({"object": "none", "seed": cfg.planner.seed, "clock": opts.clock.as_str(),
-               "targets": obs.results.len()}),
+               "targets": results.len()}),
         json!({
             "kind": "reach",
             "position_tolerance_m": POSITION_TOLERANCE,
             "orientation_tolerance_rad": ORIENTATION_TOLERANCE,
-            "targets": obs.results,
-            "reached": obs.results.iter().filter(|r| r.reached).count(),
-            "unreachable": obs.results.iter().filter(|r| r.unreachable).count(),
-            "sequence_done_s": obs.done_at,
+            "targets": results,
+            "reached": results.iter().filter(|r| r.reached).count(),
+            "unreachable": results.iter().filter(|r| r.unreachable).count(),
+            "sequence_done_s": done_at,
         }),
         crate::report::planner_json(&c, ctl.is_some(), cfg.kinematic.sim_rate_hz),
         &outcome,
@@ -352,9 +331,9 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
     eprintln!(
         "sim reach: {} — {}/{} targets reached ({} unreachable) in {:.1} s simulated ({:.1} s wall); planner p50 {:.2} ms ({:.0} Hz); report {}",
         if ok { "OK" } else { "FAILED" },
-        obs.results.iter().filter(|r| r.reached).count(),
-        obs.results.len(),
-        obs.results.iter().filter(|r| r.unreachable).count(),
+        results.iter().filter(|r| r.reached).count(),
+        results.len(),
+        results.iter().filter(|r| r.unreachable).count(),
         outcome.sim_seconds,
         outcome.wall_seconds,
         c.iteration_ms[0],
