@@ -53,6 +53,9 @@ pub enum SimCommand {
     /// Bridge, tracker and controller: the 10-DOF robot opens an articulated object through
     /// contact (door, shelf_door, dishwasher, microwave, drawer).
     Door(crate::sim_door::SimDoorArgs),
+    /// Kill and restart each process many times (realtime clock): every restart serves again,
+    /// the others do not grow, no shared memory is left behind.
+    Cycles(crate::sim_cycles::SimCyclesArgs),
 }
 
 /// `pathwise plan ...`

@@ -11,6 +11,7 @@ pub mod inspect;
 pub mod plan_tool;
 pub mod planner_task;
 pub mod report;
+pub mod sim_cycles;
 pub mod sim_door;
 pub mod sim_reach;
 pub mod sim_track;
@@ -56,6 +57,7 @@ pub fn main_entry() -> ! {
         Commands::Sim(SimCommand::Track(a)) => exit_of(sim_track::run(a)),
         Commands::Sim(SimCommand::Reach(a)) => exit_of(sim_reach::run(a)),
         Commands::Sim(SimCommand::Door(a)) => exit_of(sim_door::run(a)),
+        Commands::Sim(SimCommand::Cycles(a)) => exit_of(sim_cycles::run(a)),
         Commands::Controller(a) => match pathwise_controller::process::run(a) {
             Ok(_) => 0,
             Err(e) => {

@@ -124,10 +124,15 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         .iter()
         .find(|f| f.kind == FaultKind::KillLowlevel)
         .map(|f| f.at_s);
-    let first_stop = match (kill_at, tracker_kill_at) {
-        (Some(a), Some(b)) => Some(a.min(b)),
-        (a, b) => a.or(b),
-    };
+    let bridge_kill_at = opts
+        .faults
+        .iter()
+        .find(|f| f.kind == FaultKind::KillSimbridge)
+        .map(|f| f.at_s);
+    let first_stop = [kill_at, tracker_kill_at, bridge_kill_at]
+        .into_iter()
+        .flatten()
+        .min_by(f64::total_cmp);
     let restart_at = opts
         .faults
         .iter()
@@ -186,8 +191,9 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         && outcome.unexpected_exits.is_empty()
         && !outcome.timed_out
         && outcome.leftover_services.is_empty()
-        // a tracker killed by a fault writes no statistics
-        && (outcome.tracker.is_some() || tracker_kill_at.is_some());
+        // a process killed by a fault and not restarted writes no statistics
+        && (outcome.tracker.is_some() || tracker_kill_at.is_some())
+        && (outcome.bridge.is_some() || bridge_kill_at.is_some());
     let report = crate::report::build(
         "sim track",
         ok,
@@ -204,6 +210,11 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
             "tracked": tracked,
             "max_position_limit_violation": obs.max_position_violation,
             "plan_stopped_at_s": kill_at,
+            "bridge_killed_at_s": bridge_kill_at,
+            "safe_stop_after_bridge_kill_s": bridge_kill_at.zip(obs.safe_stop_at).map(|(k, s)| s - k),
+            "zero_command_after_bridge_kill_s": bridge_kill_at.zip(obs.zero_command_at).map(|(k, z)| z - k),
+            "state_max_age_s": cfg.tracker.state_max_age_s,
+            "bridge_restarts": outcome.roles.iter().find(|r| r.0 == "simbridge").map(|r| r.3),
             "tracker_killed_at_s": tracker_kill_at,
             "at_rest_after_tracker_kill_s": tracker_kill_at.map(rest_after),
             "command_timeout_s": cfg.sim.command_timeout_s,

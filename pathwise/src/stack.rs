@@ -148,8 +148,16 @@ pub fn run_stack(
     let mut unexpected = Vec::new();
     let mut timed_out = false;
     let mut killed: Vec<usize> = Vec::new();
-    let mut last_seq = 0u64;
+    let mut last_header = pathwise_shared::Header::default();
+    let mut last_pass = Instant::now();
     loop {
+        // while the bridge is dead nothing stamps the clock: the fault schedule (its
+        // restart) follows wall time until a bridge publishes again
+        let wall_dt = last_pass.elapsed().as_secs_f64();
+        last_pass = Instant::now();
+        if killed.contains(&SIMBRIDGE) {
+            t_s += wall_dt;
+        }
         if interrupted.load(Ordering::Relaxed) {
             break;
         }
@@ -165,8 +173,8 @@ pub fn run_stack(
             stats = s;
         }
         if let Some(s) = ipc::take_latest(&state_sub) {
-            if s.header.seq != last_seq {
-                last_seq = s.header.seq;
+            if s.header != last_header {
+                last_header = s.header;
                 let t = *t0.get_or_insert(s.header.stamp_ns);
                 t_s = (s.header.stamp_ns - t) as f64 * 1e-9;
                 observer.observe(t_s, &s, plan.as_ref());
@@ -198,6 +206,12 @@ pub fn run_stack(
                 FaultKind::CorruptPlan => roles[CONTROLLER].signal(libc::SIGUSR1),
                 FaultKind::ContController => roles[CONTROLLER].signal(libc::SIGCONT),
                 FaultKind::Restart => {
+                    if o.clock == ClockMode::Sim {
+                        // a new bridge continues the clock where the old one stopped
+                        let now_s = t0.unwrap_or(0) as f64 * 1e-9 + t_s;
+                        roles[SIMBRIDGE]
+                            .set_restart_args(vec!["--clock-start".into(), format!("{now_s:.6}")]);
+                    }
                     for i in killed.drain(..) {
                         // let the kernel reap it first
                         let r = &mut roles[i];

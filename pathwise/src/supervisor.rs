@@ -21,6 +21,8 @@ pub struct Role {
     pub pid: u32,
     /// True when the launcher killed it on purpose (fault injection).
     pub killed_on_purpose: bool,
+    /// Arguments added on a restart only (e.g. the bridge's `--clock-start`).
+    restart_args: Vec<String>,
 }
 
 impl Role {
@@ -35,7 +37,13 @@ impl Role {
             restarts: 0,
             pid: 0,
             killed_on_purpose: false,
+            restart_args: Vec::new(),
         }
+    }
+
+    /// Sets the arguments added to the next restarts (not to the first start).
+    pub fn set_restart_args(&mut self, args: Vec<String>) {
+        self.restart_args = args;
     }
 
     /// Starts (or restarts) the process.
@@ -48,8 +56,11 @@ impl Role {
             .append(true)
             .open(&self.log)?;
         let mut cmd = Command::new(exe);
-        cmd.args(&self.args)
-            .stdin(Stdio::null())
+        cmd.args(&self.args);
+        if self.restarts > 0 {
+            cmd.args(&self.restart_args);
+        }
+        cmd.stdin(Stdio::null())
             .stdout(log.try_clone()?)
             .stderr(log);
         // SAFETY: prctl is async-signal-safe; it only sets this child's parent-death signal.

@@ -66,11 +66,29 @@ pub fn node(name: &str) -> Result<Node<Ipc>, IpcError> {
     let node_name = NodeName::new(name).map_err(|e| err(&e))?;
     // iceoryx2 warns about its (absent) global config file on every start; keep errors only
     iceoryx2::prelude::set_log_level(LogLevel::Error);
-    NodeBuilder::new()
+    let node = NodeBuilder::new()
         .name(&node_name)
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Ipc>()
-        .map_err(|e| err(&e))
+        .map_err(|e| err(&e))?;
+    // A process killed with SIGKILL leaves its node's files and port registrations behind;
+    // whoever starts next (typically its own restart) removes them, so restart cycles leak
+    // nothing and a restarted sole publisher finds its slot free.
+    // Once per process: a second node of the same process (a reporter thread's) cleaning at
+    // the same time would race the first over the same dead nodes.
+    static CLEANED: std::sync::Once = std::sync::Once::new();
+    CLEANED.call_once(|| {
+        let cleaned = node.try_cleanup_dead_nodes();
+        if cleaned.cleanups > 0 || cleaned.failed_cleanups > 0 {
+            tracing::info!(
+                "{name}: removed the resources of {} dead iceoryx2 node(s) ({} could not be \
+                 removed)",
+                cleaned.cleanups,
+                cleaned.failed_cleanups
+            );
+        }
+    });
+    Ok(node)
 }
 
 fn service<T: ZeroCopySend + Debug + Copy + 'static>(

@@ -88,3 +88,15 @@ pub fn termination_flag() -> Arc<AtomicBool> {
 pub fn register_flag(sig: i32, flag: Arc<AtomicBool>) -> std::io::Result<()> {
     signal_hook::flag::register(sig, flag).map(|_| ())
 }
+
+/// An empty vector with room for `capacity` elements whose pages are already touched: the
+/// loop that fills it later takes no page faults (latency) and its resident memory does not
+/// creep up as it fills (which a restart-cycle memory check would read as a leak).
+pub fn prefaulted_vec<T: Copy + Default>(capacity: usize) -> Vec<T> {
+    // `vec![0; n]` would come from calloc, whose fresh pages are not touched; writing each
+    // element is what faults them in
+    let mut v = Vec::with_capacity(capacity);
+    v.resize(capacity, T::default());
+    v.clear();
+    v
+}

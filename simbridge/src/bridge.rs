@@ -45,6 +45,11 @@ pub struct SimbridgeArgs {
     /// time does not depend on machine load. Off by default (scripted plans).
     #[arg(long)]
     pub planner_gate: Option<f64>,
+    /// Simulated clock only: the time (s) the clock starts at, so that a bridge restarted
+    /// after a crash continues the clock of the one it replaces (the stack's other processes
+    /// never see time run backwards). The world itself starts afresh.
+    #[arg(long, default_value_t = 0.0)]
+    pub clock_start: f64,
 }
 
 /// Why the bridge could not run.
@@ -140,11 +145,24 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     let mut have_cmd = false;
     let mut cmd_producer = 0u64;
     let mut summary = BridgeSummary::default();
-    let mut step_us = Vec::with_capacity(1 << 16);
+    let mut step_us: Vec<f64> = pathwise_shared::rt::prefaulted_vec(1 << 16);
     let mut tracker_present = false;
     let mut in_watchdog = false;
     let t_start = monotonic_ns();
-    let mut t_ns: i64 = if clock == ClockMode::Sim { 0 } else { t_start };
+    if !(args.clock_start.is_finite() && args.clock_start >= 0.0) {
+        return Err(SimbridgeError::Config(ConfigError::invalid(
+            std::path::Path::new("command line"),
+            "--clock-start",
+            args.clock_start,
+            "a number of seconds >= 0",
+        )));
+    }
+    let clock_start_ns = (args.clock_start * 1e9).round() as i64;
+    let mut t_ns: i64 = if clock == ClockMode::Sim {
+        clock_start_ns
+    } else {
+        t_start
+    };
     let mut seq = 0u64;
     let mut next_wall = t_start + dt_ns;
     let (mut velocity, mut effort) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
@@ -157,7 +175,12 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
         state.wall_ns = monotonic_ns();
         let _ = state_pub.send_copy(state);
         track_safety(&world, &state, &mut summary);
-        if limit_ns.is_some_and(|l| t_ns - if clock == ClockMode::Sim { 0 } else { t_start } >= l) {
+        let origin = if clock == ClockMode::Sim {
+            clock_start_ns
+        } else {
+            t_start
+        };
+        if limit_ns.is_some_and(|l| t_ns - origin >= l) {
             break;
         }
         // get the command for it

@@ -111,6 +111,15 @@ fn a_second_of_corrupt_plans_is_rejected_and_the_drawer_still_opens() {
         (0.9 * rate..=1.1 * rate).contains(&rejected),
         "rejected {rejected} at {rate} Hz"
     );
+    // counted per reason: the controller cycles NaN, too many joints, a far-future time base
+    let by_reason = &r["lowlevel"]["rejections"];
+    for reason in [
+        "NaN or Inf",
+        "wrong dimension",
+        "time base out of tolerance",
+    ] {
+        assert!(f(by_reason, reason) >= 0.25 * rate, "{reason}: {by_reason}");
+    }
     assert!(f(&r, "lowlevel.max_velocity_ratio") <= 1.0);
     assert!(out.status.success(), "{stderr}");
     assert_eq!(r["success"], true);

@@ -78,8 +78,8 @@ pub fn control_loop<P: Problem>(
     let mut state = RobotState::default();
     let mut next_ns = i64::MIN;
     let mut seq = 0u64;
-    let mut times_ms: Vec<f64> = Vec::with_capacity(1 << 16);
-    let mut stage: Vec<[f64; 5]> = Vec::with_capacity(1 << 16);
+    let mut times_ms: Vec<f64> = pathwise_shared::rt::prefaulted_vec(1 << 16);
+    let mut stage: Vec<[f64; 5]> = pathwise_shared::rt::prefaulted_vec(1 << 16);
     let mut warned_kind = false;
     while !stop.load(Ordering::Relaxed) {
         if let Some(t) = ipc::take_latest(&task_sub) {

@@ -31,7 +31,14 @@ pub struct LoopCounters {
     pub in_safe_stop: AtomicBool,
     /// Running under SCHED_FIFO.
     pub sched_fifo: AtomicBool,
+    /// Longest clock time (ns) any joint moved (measured) since the last accepted plan.
+    pub max_motion_without_plan_ns: AtomicI64,
+    /// Rejected plans per reason, indexed by [`rejection_code`].
+    pub rejections_by_reason: [AtomicU64; REJECTION_REASONS],
 }
+
+/// Number of rejection discriminants (0 = none, 1..=8 the reasons of [`rejection_name`]).
+pub const REJECTION_REASONS: usize = 9;
 
 impl Default for LoopCounters {
     fn default() -> Self {
@@ -49,6 +56,8 @@ impl Default for LoopCounters {
             max_velocity_ratio_bits: AtomicU64::new(0f64.to_bits()),
             in_safe_stop: AtomicBool::new(true),
             sched_fifo: AtomicBool::new(false),
+            max_motion_without_plan_ns: AtomicI64::new(0),
+            rejections_by_reason: Default::default(),
         }
     }
 }
@@ -103,6 +112,14 @@ pub struct TrackerSummary {
     pub max_velocity_ratio: f64,
     /// State IPC latency (us).
     pub state_to_lowlevel_us: Percentiles,
+    /// Longest time (ms of the clock) any joint moved, measured, since the last accepted plan:
+    /// how long the robot ran on an old plan or on the stop ramp after the planner went away.
+    #[serde(default)]
+    pub max_motion_without_plan_ms: f64,
+    /// Rejected plans per reason (name of [`rejection_name`] -> count; reasons never seen
+    /// left out).
+    #[serde(default)]
+    pub rejections: std::collections::BTreeMap<String, u64>,
 }
 
 impl LoopCounters {
@@ -142,6 +159,18 @@ impl LoopCounters {
                 self.max_velocity_ratio_bits.load(Ordering::Relaxed),
             ),
             state_to_lowlevel_us: self.state_ipc_us.summary().into(),
+            max_motion_without_plan_ms: self.max_motion_without_plan_ns.load(Ordering::Relaxed)
+                as f64
+                * 1e-6,
+            rejections: self
+                .rejections_by_reason
+                .iter()
+                .enumerate()
+                .filter_map(|(code, n)| {
+                    let n = n.load(Ordering::Relaxed);
+                    (n > 0).then(|| (rejection_name(code as u32).to_string(), n))
+                })
+                .collect(),
         }
     }
 }

@@ -83,7 +83,13 @@ pub struct TrackerLoop {
     command: Command,
     state_max_age_ns: i64,
     plan: Plan,
+    /// Clock time of the last accepted plan (or of the first tick, before any plan).
+    last_plan_ns: Option<i64>,
 }
+
+/// Measured joint speed (rad/s or m/s) above which a joint counts as moving for
+/// [`LoopCounters::max_motion_without_plan_ns`].
+const MOVING_SPEED: f64 = 0.01;
 
 impl TrackerLoop {
     /// Opens the ports under `names`. Refuses to start when another tracker publishes.
@@ -108,6 +114,7 @@ impl TrackerLoop {
             command: Command::default(),
             state_max_age_ns,
             plan: Plan::default(),
+            last_plan_ns: None,
         })
     }
 
@@ -118,13 +125,17 @@ impl TrackerLoop {
             got = true;
         }
         if got {
-            if let Err(e) = self.tracker.offer_plan(&self.plan, now_ns) {
-                self.counters
-                    .last_rejection
-                    .store(rejection_code(&e), Ordering::Relaxed);
-                self.counters
-                    .rejected_plans
-                    .store(self.tracker.rejected_plans(), Ordering::Relaxed);
+            match self.tracker.offer_plan(&self.plan, now_ns) {
+                Ok(()) => self.last_plan_ns = Some(now_ns),
+                Err(e) => {
+                    let code = rejection_code(&e);
+                    self.counters.last_rejection.store(code, Ordering::Relaxed);
+                    self.counters.rejections_by_reason[code as usize]
+                        .fetch_add(1, Ordering::Relaxed);
+                    self.counters
+                        .rejected_plans
+                        .store(self.tracker.rejected_plans(), Ordering::Relaxed);
+                }
             }
         }
     }
@@ -153,6 +164,13 @@ impl TrackerLoop {
             .store(self.tracker.safe_stops(), Ordering::Relaxed);
         if let Some(age) = outcome.plan_age_ns {
             c.plan_age_ms.record(age as f64 * 1e-6);
+        }
+        let since_plan = now_ns - *self.last_plan_ns.get_or_insert(now_ns);
+        let n = self.command.n_dof as usize;
+        let moving = state_fresh && self.state.qdot[..n].iter().any(|v| v.abs() > MOVING_SPEED);
+        if moving {
+            c.max_motion_without_plan_ns
+                .fetch_max(since_plan, Ordering::Relaxed);
         }
     }
 
@@ -323,13 +341,17 @@ fn spawn_reporter(
     counters: Arc<LoopCounters>,
     stop: Arc<AtomicBool>,
 ) -> std::thread::JoinHandle<()> {
-    std::thread::Builder::new()
+    // the loop starts only once the reporter's node exists: a process killed while creating
+    // an iceoryx2 node leaves files behind that no cleanup can attribute to a dead process
+    let (ready_tx, ready_rx) = std::sync::mpsc::channel();
+    let handle = std::thread::Builder::new()
         .name("lowlevel-report".into())
         .spawn(move || {
             let publisher = ipc::node("lowlevel-report").and_then(|node| {
                 ipc::sole_publisher::<TrackerStats>(&node, &names.tracker_stats())
                     .map(|p| (node, p))
             });
+            let _ = ready_tx.send(());
             if let Err(e) = &publisher {
                 tracing::warn!("lowlevel: no statistics service: {e}");
             }
@@ -391,5 +413,7 @@ fn spawn_reporter(
                 }
             }
         })
-        .expect("spawn reporter thread")
+        .expect("spawn reporter thread");
+    let _ = ready_rx.recv();
+    handle
 }

@@ -1,0 +1,101 @@
+//! Faults injected into the real processes on the simulated clock (issue 5): a planner killed
+//! and restarted, a planner frozen with SIGSTOP and continued, a tracker killed and restarted
+//! (the bridge's watchdog holds the robot meanwhile), a bridge killed and restarted. Each run
+//! checks the physical outcome in the simulation: the drawer still opens, no joint exceeds a
+//! limit, and the robot stops moving within the stated bound once its plans stop.
+
+use pathwise_tests::{f, test_env};
+
+/// Runs the drawer (seed 4, which opens in about 15 s) with `faults`; checks what every fault
+/// run must show and returns the report.
+fn drawer_with(name: &str, faults: &str) -> serde_json::Value {
+    let env = test_env!(name);
+    let (out, r) = env.sim(
+        &[
+            "door", "--object", "drawer", "--seed", "4", "--fault", faults,
+        ],
+        300,
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(r["command"], "sim door", "{stderr}");
+    for fault in r["faults"].as_array().unwrap() {
+        assert!(fault["injected_at_s"].as_f64().is_some(), "{fault}");
+    }
+    assert!(f(&r, "lowlevel.max_velocity_ratio") <= 1.0);
+    assert!(f(&r, "simbridge.max_measured_velocity_ratio") <= 1.0);
+    assert!(f(&r, "simbridge.max_position_limit_violation") <= 1e-6);
+    assert_eq!(r["ipc"]["leftover_services"], serde_json::json!([]));
+    assert!(out.status.success(), "{stderr}");
+    assert_eq!(r["success"], true, "{stderr}");
+    r
+}
+
+/// The longest a joint may move without a fresh plan (ms): the tracker runs the last plan up
+/// to its age limit (`tracker.plan_max_age_s`, 0.5 s), ramps the commands to zero
+/// (`tracker.ramp_time_s`, 0.05 s), and the compliant arm (PI on torque, paper eq. 23), in
+/// contact with the handle, settles below 0.01 rad/s within a second more. Measured 0.66 s
+/// (kill) and 1.08 s (SIGSTOP) on seed 4.
+const UNPLANNED_MOTION_BOUND_MS: f64 = 1_550.0;
+
+fn restarts(r: &serde_json::Value, name: &str) -> f64 {
+    let p = r["processes"].as_array().unwrap();
+    let p = p.iter().find(|p| p["name"] == name).unwrap();
+    f(p, "restarts")
+}
+
+#[test]
+fn a_killed_planner_is_restarted_and_the_drawer_still_opens() {
+    let r = drawer_with("kill-planner", "kill-controller@8s,restart@9s");
+    assert_eq!(restarts(&r, "controller"), 1.0);
+    // the tracker ran out the dead planner's plan, then stopped the robot
+    assert!(f(&r, "lowlevel.safe_stops") >= 1.0);
+    let unplanned = f(&r, "lowlevel.max_motion_without_plan_ms");
+    assert!(unplanned <= UNPLANNED_MOTION_BOUND_MS, "{unplanned} ms");
+    assert!(f(&r, "task.time_to_success_s") > 9.0);
+}
+
+#[test]
+fn a_frozen_planner_stops_the_robot_and_the_drawer_opens_once_it_continues() {
+    let r = drawer_with("stop-planner", "stop-controller@8s,cont-controller@9.5s");
+    assert_eq!(restarts(&r, "controller"), 0.0);
+    assert!(f(&r, "lowlevel.safe_stops") >= 1.0);
+    let unplanned = f(&r, "lowlevel.max_motion_without_plan_ms");
+    assert!(unplanned <= UNPLANNED_MOTION_BOUND_MS, "{unplanned} ms");
+}
+
+#[test]
+fn a_killed_tracker_is_restarted_and_the_drawer_still_opens() {
+    let r = drawer_with("kill-tracker", "kill-lowlevel@8s,restart@8.5s");
+    assert_eq!(restarts(&r, "lowlevel"), 1.0);
+    // the bridge's watchdog held the robot while no tracker commanded it
+    assert!(f(&r, "simbridge.watchdog_stops") >= 1.0);
+}
+
+#[test]
+fn a_killed_bridge_stops_the_tracker_and_a_new_bridge_continues_the_clock() {
+    let env = test_env!("kill-bridge");
+    let (out, r) = env.sim(
+        &[
+            "track",
+            "--seconds",
+            "5",
+            "--fault",
+            "kill-simbridge@1.5s,restart@2.5s",
+        ],
+        120,
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(r["command"], "sim track", "{stderr}");
+    let task = &r["task"];
+    assert_eq!(f(task, "bridge_restarts"), 1.0);
+    // the new bridge continued the clock: the run reached its 5 s
+    assert!(f(&r, "sim_seconds") >= 5.0, "{stderr}");
+    // the tracker stopped rather than acting on the old plan in the new world
+    assert!(f(task, "safe_stop_after_bridge_kill_s") <= 1.0 + 0.05);
+    assert!(f(&r, "lowlevel.safe_stops") >= 1.0);
+    // and tracked the plan again in the new world, within the stated tolerance
+    assert_eq!(task["tracked"], true, "{task}");
+    assert!(f(&r, "lowlevel.max_velocity_ratio") <= 1.0);
+    assert!(out.status.success(), "{stderr}");
+    assert_eq!(r["success"], true);
+}
