@@ -31,6 +31,8 @@ pub enum Commands {
     /// Benchmarks.
     #[command(subcommand)]
     Bench(crate::bench::BenchCommand),
+    /// Install the binary, the systemd units and the configuration (robot PC).
+    Install(crate::install::InstallArgs),
     /// The simulated robot and world (a stack process).
     #[command(hide = true)]
     Simbridge(pathwise_simbridge::bridge::SimbridgeArgs),

@@ -8,6 +8,7 @@ pub mod bench;
 pub mod cli;
 pub mod faults;
 pub mod inspect;
+pub mod install;
 pub mod plan_tool;
 pub mod planner_task;
 pub mod report;
@@ -58,6 +59,7 @@ pub fn main_entry() -> ! {
         Commands::Sim(SimCommand::Reach(a)) => exit_of(sim_reach::run(a)),
         Commands::Sim(SimCommand::Door(a)) => exit_of(sim_door::run(a)),
         Commands::Sim(SimCommand::Cycles(a)) => exit_of(sim_cycles::run(a)),
+        Commands::Install(a) => exit_of(install::run(a)),
         Commands::Controller(a) => match pathwise_controller::process::run(a) {
             Ok(_) => 0,
             Err(e) => {

@@ -3,7 +3,8 @@
 //! Everything the pathwise processes agree on: the zero-copy message contracts
 //! ([`messages`]), the service names ([`services`]), the robot model loaded from URDF with its
 //! kinematics ([`model`]), the TOML configuration ([`config`]), clocks ([`clock`]), lock-free
-//! histograms ([`histogram`]) and the real-time process helpers ([`rt`]).
+//! histograms ([`histogram`]), the real-time process helpers ([`rt`]) and systemd's
+//! notification protocol ([`sd_notify`]).
 
 pub mod clock;
 pub mod config;
@@ -14,6 +15,7 @@ pub mod model;
 pub mod process;
 pub mod rt;
 pub mod rt_alloc;
+pub mod sd_notify;
 pub mod services;
 
 pub use messages::{

@@ -166,6 +166,8 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     let mut seq = 0u64;
     let mut next_wall = t_start + dt_ns;
     let (mut velocity, mut effort) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+    // systemd (Type=notify): ready once the first state is out, watchdog fed by this loop
+    let mut notifier = pathwise_shared::sd_notify::Notifier::from_env();
     while !stop.load(Ordering::Relaxed) {
         // publish the state of this step
         seq += 1;
@@ -174,6 +176,8 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
         state.watchdog_stop = u32::from(in_watchdog);
         state.wall_ns = monotonic_ns();
         let _ = state_pub.send_copy(state);
+        notifier.ready("publishing state");
+        notifier.watchdog();
         track_safety(&world, &state, &mut summary);
         let origin = if clock == ClockMode::Sim {
             clock_start_ns
@@ -346,6 +350,7 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
             }
         }
     }
+    notifier.stopping();
     summary.sim_seconds = summary.steps as f64 * cfg.sim.dt;
     summary.object_final = state.object_q[0];
     step_us.sort_by(f64::total_cmp);

@@ -81,6 +81,8 @@ pub fn control_loop<P: Problem>(
     let mut times_ms: Vec<f64> = pathwise_shared::rt::prefaulted_vec(1 << 16);
     let mut stage: Vec<[f64; 5]> = pathwise_shared::rt::prefaulted_vec(1 << 16);
     let mut warned_kind = false;
+    // systemd (Type=notify): ready with the first plan out, watchdog fed per iteration
+    let mut notifier = pathwise_shared::sd_notify::Notifier::from_env();
     while !stop.load(Ordering::Relaxed) {
         if let Some(t) = ipc::take_latest(&task_sub) {
             if t.kind != P::KIND {
@@ -169,6 +171,8 @@ pub fn control_loop<P: Problem>(
         };
         problem.fill_stats(&x0, &mut stats);
         let _ = stats_pub.send_copy(stats);
+        notifier.ready("planning");
+        notifier.watchdog();
         if clock == ClockMode::Sim {
             next_ns = state.header.stamp_ns + period_ns;
         }

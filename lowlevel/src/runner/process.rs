@@ -356,12 +356,25 @@ fn spawn_reporter(
                 tracing::warn!("lowlevel: no statistics service: {e}");
             }
             let id = ipc::new_producer_id();
+            // systemd (Type=notify): READY once the loop has ticked on a state, WATCHDOG only
+            // while its tick counter advances; the 1 kHz loop itself does no I/O
+            let mut notifier = pathwise_shared::sd_notify::Notifier::from_env();
+            let mut last_ticks = 0;
             let mut seq = 0;
             let mut logged_rejections = 0;
             let mut in_burst = false;
             while !stop.load(Ordering::Relaxed) {
                 std::thread::sleep(Duration::from_millis(100));
                 let s = counters.summary("");
+                if s.ticks > last_ticks {
+                    // ready only once a state from the bridge came in (on the realtime clock
+                    // the loop ticks, commanding zero, before that)
+                    if counters.state_ipc_us.count() > 0 {
+                        notifier.ready("tracking");
+                    }
+                    notifier.watchdog();
+                    last_ticks = s.ticks;
+                }
                 if s.rejected_plans > logged_rejections {
                     if !in_burst {
                         tracing::warn!(
