@@ -163,6 +163,7 @@ fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
         faults: Vec::new(),
         wall_limit_s: a.seconds * 3.0 + 30.0,
         bridge_extra: Vec::new(),
+        trace: None,
     };
     let controller = vec![
         "plan".into(),

@@ -98,6 +98,10 @@ pub struct SimCommon {
     /// Wall-clock limit of the run (s).
     #[arg(long, default_value_t = 600.0)]
     pub wall_limit: f64,
+    /// Write a Chrome/Perfetto trace (JSON) of every process's spans — planner stages, tracker
+    /// ticks, physics steps — to this file (one track per process; open in ui.perfetto.dev).
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
 }
 
 impl SimCommon {
@@ -139,6 +143,7 @@ impl SimCommon {
             faults,
             wall_limit_s: self.wall_limit,
             bridge_extra: Vec::new(),
+            trace: self.trace.clone(),
         })
     }
 

@@ -18,6 +18,7 @@ pub mod sim_reach;
 pub mod sim_track;
 pub mod stack;
 pub mod supervisor;
+pub mod trace;
 
 use clap::Parser;
 use cli::{Cli, Commands, PlanCommand, RobotCommand, SimCommand};
@@ -69,6 +70,7 @@ pub fn main_entry() -> ! {
         },
         Commands::Bench(b) => exit_of(bench::run(b)),
     };
+    pathwise_shared::process::finish_tracing();
     std::process::exit(code);
 }
 

@@ -39,6 +39,8 @@ pub struct StackOptions {
     pub wall_limit_s: f64,
     /// Extra arguments for simbridge (e.g. `--planner-gate 0.01`).
     pub bridge_extra: Vec<String>,
+    /// Write one Chrome/Perfetto trace of every process's spans here (`--trace`).
+    pub trace: Option<PathBuf>,
 }
 
 /// Observes the run, one state sample at a time (the launcher samples the newest state).
@@ -118,6 +120,13 @@ pub fn run_stack(
         Role::new("lowlevel", tracker_args, o.run_dir.join("lowlevel.log")),
         Role::new("controller", ctl_args, o.run_dir.join("controller.log")),
     ];
+    if o.trace.is_some() {
+        for r in roles.iter_mut() {
+            let file = o.run_dir.join(format!("{}.trace.json", r.name));
+            let _ = std::fs::remove_file(&file);
+            r.set_env(pathwise_shared::process::TRACE_ENV, file);
+        }
+    }
     let names = ServiceNames::new(&o.prefix);
     let node = ipc::node("launcher").map_err(|e| e.to_string())?;
     let state_sub: LatestSubscriber<RobotState> =
@@ -259,6 +268,12 @@ pub fn run_stack(
         r.stop(Duration::from_secs(3));
     }
     drop((state_sub, plan_sub, cmd_sub, stats_sub, node));
+    if let Some(out) = &o.trace {
+        match crate::trace::merge(&o.run_dir, &["simbridge", "lowlevel", "controller"], out) {
+            Ok(n) => tracing::info!("trace: {n} events in {}", out.display()),
+            Err(e) => tracing::warn!("trace: {e}"),
+        }
+    }
     // services the caller still holds (e.g. its task publisher) are its own to check
     let leftover_services = ipc::services_under(&format!("{}/", o.prefix));
     let read = |p: &Path| std::fs::read_to_string(p).ok();

@@ -23,6 +23,8 @@ pub struct Role {
     pub killed_on_purpose: bool,
     /// Arguments added on a restart only (e.g. the bridge's `--clock-start`).
     restart_args: Vec<String>,
+    /// Environment variables set for the process.
+    env: Vec<(String, PathBuf)>,
 }
 
 impl Role {
@@ -38,7 +40,13 @@ impl Role {
             pid: 0,
             killed_on_purpose: false,
             restart_args: Vec::new(),
+            env: Vec::new(),
         }
+    }
+
+    /// Sets an environment variable for the process (from its next start on).
+    pub fn set_env(&mut self, key: &str, value: PathBuf) {
+        self.env.push((key.to_string(), value));
     }
 
     /// Sets the arguments added to the next restarts (not to the first start).
@@ -59,6 +67,9 @@ impl Role {
         cmd.args(&self.args);
         if self.restarts > 0 {
             cmd.args(&self.restart_args);
+        }
+        for (k, v) in &self.env {
+            cmd.env(k, v);
         }
         cmd.stdin(Stdio::null())
             .stdout(log.try_clone()?)

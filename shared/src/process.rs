@@ -49,12 +49,38 @@ impl ProcessArgs {
     }
 }
 
-/// Logs to stderr, filtered by `RUST_LOG` (default `info`).
+/// Environment variable naming a Chrome/Perfetto trace file to write (`sim ... --trace`).
+pub const TRACE_ENV: &str = "PATHWISE_TRACE";
+
+static TRACE_GUARD: std::sync::Mutex<Option<tracing_chrome::FlushGuard>> =
+    std::sync::Mutex::new(None);
+
+/// Logs to stderr, filtered by `RUST_LOG` (default `info`). With `$PATHWISE_TRACE` set, also
+/// records every span (planner stages, tracker ticks, physics steps) into that file in the
+/// Chrome trace format (opens in Perfetto or chrome://tracing); call [`finish_tracing`] before
+/// exiting. Tracing allocates per span: it is a diagnostic mode, not for the robot.
 pub fn init_logging() {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
-        )
+    use tracing_subscriber::layer::SubscriberExt;
+    use tracing_subscriber::util::SubscriberInitExt;
+    use tracing_subscriber::Layer;
+    let filter =
+        tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into());
+    let fmt = tracing_subscriber::fmt::layer()
         .with_writer(std::io::stderr)
-        .init();
+        .with_filter(filter);
+    let chrome = std::env::var_os(TRACE_ENV).map(|path| {
+        let (layer, guard) = tracing_chrome::ChromeLayerBuilder::new()
+            .file(PathBuf::from(path))
+            .include_args(false)
+            .build();
+        *TRACE_GUARD.lock().unwrap_or_else(|e| e.into_inner()) = Some(guard);
+        layer.with_filter(tracing_subscriber::filter::LevelFilter::TRACE)
+    });
+    tracing_subscriber::registry().with(fmt).with(chrome).init();
+}
+
+/// Flushes and closes the trace file, if one is being written (before `std::process::exit`,
+/// which runs no destructors).
+pub fn finish_tracing() {
+    drop(TRACE_GUARD.lock().unwrap_or_else(|e| e.into_inner()).take());
 }

@@ -333,7 +333,10 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
             }
         }
         let t0 = monotonic_ns();
-        world.step(&velocity[..n], &effort[..n]);
+        {
+            let _step = tracing::trace_span!("physics_step").entered();
+            world.step(&velocity[..n], &effort[..n]);
+        }
         if step_us.len() < step_us.capacity() {
             step_us.push((monotonic_ns() - t0) as f64 * 1e-3);
         }

@@ -280,9 +280,14 @@ impl<D: Dynamics> Mppi<D> {
         cost: &C,
     ) -> IterationStats {
         let t_start = Instant::now();
+        // trace spans (`--trace`): disabled callsites cost a load and a branch, no allocation
+        let stage = tracing::trace_span!("shift").entered();
         self.warm_start(t0);
         self.last_t0 = Some(t0);
         let t_shift = Instant::now();
+        drop(stage);
+        // noise is drawn inside the rollout workers, so sampling and rollout are one stage
+        let stage = tracing::trace_span!("sample_rollout").entered();
         let (nu, n, k) = (self.nu, self.n, self.k);
         let len = n * nu;
         let iteration = self.stats.iteration;
@@ -352,6 +357,8 @@ impl<D: Dynamics> Mppi<D> {
             }
         }
         let t_roll = Instant::now();
+        drop(stage);
+        let stage = tracing::trace_span!("weights").entered();
         // modified cumulative cost (eq. 22): J + w sum_i u_i^T Sigma^-1 (u_i - eps_i)
         let gamma = self.p.input_cost_weight;
         for r in 0..k {
@@ -367,6 +374,8 @@ impl<D: Dynamics> Mppi<D> {
         }
         adaptive_weights(&self.modified, self.p.h, &mut self.weights);
         let t_weights = Instant::now();
+        drop(stage);
+        let stage = tracing::trace_span!("update").entered();
         {
             // eq. 31-32, in parallel over parts of the sequence
             let (eps, weights) = (&self.eps, &self.weights);
@@ -405,8 +414,11 @@ impl<D: Dynamics> Mppi<D> {
             }
         }
         let t_update = Instant::now();
+        drop(stage);
+        let stage = tracing::trace_span!("filter").entered();
         self.smooth();
         let t_filter = Instant::now();
+        drop(stage);
         let finite = self.costs.iter().filter(|c| c.is_finite());
         let (mut sum, mut cnt, mut min) = (0.0, 0usize, f64::INFINITY);
         for c in finite {

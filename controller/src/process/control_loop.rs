@@ -120,7 +120,9 @@ pub fn control_loop<P: Problem>(
         if problem.prepare(t0, &x0) {
             mppi.reset();
         }
+        let iteration_span = tracing::trace_span!("iteration").entered();
         let st: IterationStats = mppi.iterate(&x0, t0, problem.cost());
+        let publish_span = tracing::trace_span!("publish").entered();
         problem.write_plan(mppi, &x0, &mut plan);
         seq += 1;
         plan.header = Header::new(seq, producer, state.header.stamp_ns);
@@ -143,6 +145,8 @@ pub fn control_loop<P: Problem>(
         } else {
             let _ = plan_pub.send_copy(plan);
         }
+        drop(publish_span);
+        drop(iteration_span);
         let ms = (monotonic_ns() - wall0) as f64 * 1e-6;
         let tt = st.times;
         let stage_us = [

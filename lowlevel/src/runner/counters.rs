@@ -13,6 +13,10 @@ pub struct LoopCounters {
     pub plan_age_ms: AtomicHistogram,
     /// State one-way IPC latency (publication to reception), us.
     pub state_ipc_us: AtomicHistogram,
+    /// End-to-end latency (us of wall time): from the bridge's publication of a state to the
+    /// first command sent from a plan the planner computed from that state (state -> planner
+    /// -> plan -> tracker -> command), recorded once per accepted plan.
+    pub state_to_command_us: AtomicHistogram,
     /// Ticks executed.
     pub ticks: AtomicU64,
     /// Ticks started more than one period late (realtime clock).
@@ -47,6 +51,7 @@ impl Default for LoopCounters {
             compute_us: AtomicHistogram::new(0.25, 8_000),
             plan_age_ms: AtomicHistogram::new(0.5, 10_000),
             state_ipc_us: AtomicHistogram::new(0.5, 20_000),
+            state_to_command_us: AtomicHistogram::new(10.0, 20_000),
             ticks: AtomicU64::new(0),
             overruns: AtomicU64::new(0),
             rejected_plans: AtomicU64::new(0),
@@ -112,6 +117,10 @@ pub struct TrackerSummary {
     pub max_velocity_ratio: f64,
     /// State IPC latency (us).
     pub state_to_lowlevel_us: Percentiles,
+    /// End-to-end latency (us, wall time): state published -> planner -> plan -> tracker ->
+    /// first command from that plan, once per accepted plan computed from a known state.
+    #[serde(default)]
+    pub state_to_command_us: Percentiles,
     /// Longest time (ms of the clock) any joint moved, measured, since the last accepted plan:
     /// how long the robot ran on an old plan or on the stop ramp after the planner went away.
     #[serde(default)]
@@ -159,6 +168,7 @@ impl LoopCounters {
                 self.max_velocity_ratio_bits.load(Ordering::Relaxed),
             ),
             state_to_lowlevel_us: self.state_ipc_us.summary().into(),
+            state_to_command_us: self.state_to_command_us.summary().into(),
             max_motion_without_plan_ms: self.max_motion_without_plan_ns.load(Ordering::Relaxed)
                 as f64
                 * 1e-6,

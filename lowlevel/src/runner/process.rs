@@ -85,7 +85,16 @@ pub struct TrackerLoop {
     plan: Plan,
     /// Clock time of the last accepted plan (or of the first tick, before any plan).
     last_plan_ns: Option<i64>,
+    /// Publication wall time of the recent states, by sequence number (ring), to measure the
+    /// end-to-end latency of the plans computed from them.
+    state_wall: Box<[(u64, i64); STATE_RING]>,
+    /// Publication wall time of the state the newly accepted plan was computed from, until the
+    /// first command from that plan is out.
+    pending_latency_from: Option<i64>,
 }
+
+/// States remembered for the end-to-end latency (2 s at 1 kHz: longer than any plan's age limit).
+const STATE_RING: usize = 2048;
 
 /// Measured joint speed (rad/s or m/s) above which a joint counts as moving for
 /// [`LoopCounters::max_motion_without_plan_ns`].
@@ -115,6 +124,8 @@ impl TrackerLoop {
             state_max_age_ns,
             plan: Plan::default(),
             last_plan_ns: None,
+            state_wall: Box::new([(0, 0); STATE_RING]),
+            pending_latency_from: None,
         })
     }
 
@@ -126,7 +137,12 @@ impl TrackerLoop {
         }
         if got {
             match self.tracker.offer_plan(&self.plan, now_ns) {
-                Ok(()) => self.last_plan_ns = Some(now_ns),
+                Ok(()) => {
+                    self.last_plan_ns = Some(now_ns);
+                    let seq = self.plan.state_seq;
+                    let (known, wall) = self.state_wall[(seq as usize) % STATE_RING];
+                    self.pending_latency_from = (seq != 0 && known == seq).then_some(wall);
+                }
                 Err(e) => {
                     let code = rejection_code(&e);
                     self.counters.last_rejection.store(code, Ordering::Relaxed);
@@ -141,6 +157,7 @@ impl TrackerLoop {
     }
 
     fn tick_and_publish(&mut self, now_ns: i64, state_fresh: bool) {
+        let _tick = tracing::trace_span!("tick").entered();
         self.take_plan(now_ns);
         let outcome = self.tracker.tick(
             TickInput {
@@ -155,6 +172,11 @@ impl TrackerLoop {
         self.command.state_seq = self.state.header.seq;
         // A full or absent subscriber is not the loop's problem: newest-value semantics.
         let _ = self.cmd_pub.send_copy(self.command);
+        if let Some(from) = self.pending_latency_from.take() {
+            self.counters
+                .state_to_command_us
+                .record((monotonic_ns() - from) as f64 * 1e-3);
+        }
         let c = &self.counters;
         c.ticks.fetch_add(1, Ordering::Relaxed);
         c.clock_ns.store(now_ns, Ordering::Relaxed);
@@ -187,6 +209,7 @@ impl TrackerLoop {
                 self.state = s;
                 self.have_state = true;
                 self.state_wall_ns = wall;
+                self.state_wall[(s.header.seq as usize) % STATE_RING] = (s.header.seq, s.wall_ns);
                 self.counters
                     .state_ipc_us
                     .record((wall - s.wall_ns) as f64 * 1e-3);
@@ -220,6 +243,7 @@ impl TrackerLoop {
             self.counters
                 .state_ipc_us
                 .record((now_ns - s.wall_ns).max(0) as f64 * 1e-3);
+            self.state_wall[(s.header.seq as usize) % STATE_RING] = (s.header.seq, s.wall_ns);
             self.state = s;
             self.have_state = true;
         }
