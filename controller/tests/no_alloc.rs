@@ -9,12 +9,21 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 struct Counting;
 static COUNTING: AtomicBool = AtomicBool::new(false);
 static ALLOCS: AtomicU64 = AtomicU64::new(0);
+thread_local! {
+    /// Set on the planner's threads (the caller and the pool's workers): the test harness's
+    /// own threads (its timeout watcher, output capture) allocate on their own schedule.
+    static PLANNER_THREAD: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn counted() -> bool {
+    COUNTING.load(Ordering::Relaxed) && PLANNER_THREAD.with(|c| c.get())
+}
 
 // SAFETY: forwards to the system allocator, only counting (on every thread: the rollouts run
 // on the pool's threads).
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counted() {
             ALLOCS.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: same contract as the caller's.
@@ -25,7 +34,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counted() {
             ALLOCS.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: same contract as the caller's.
@@ -76,6 +85,9 @@ fn an_iteration_allocates_nothing_after_warm_up() {
     };
     let mut mppi = Mppi::new(p, || Integrators);
     mppi.with_pool(|mppi| {
+        // every thread of the solver's pool, and this one, is a planner thread
+        rayon::broadcast(|_| PLANNER_THREAD.with(|c| c.set(true)));
+        PLANNER_THREAD.with(|c| c.set(true));
         let mut x = vec![1.0, -1.0, 0.5, 0.2];
         for i in 0..20 {
             mppi.iterate(&x, i as f64 * 0.013, &Quadratic);

@@ -15,12 +15,21 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 struct Counting;
 static COUNTING: AtomicBool = AtomicBool::new(false);
 static ALLOCS: AtomicU64 = AtomicU64::new(0);
+thread_local! {
+    /// Set on the planner's threads (the caller and the pool's workers): the test harness's
+    /// own threads (its timeout watcher, output capture) allocate on their own schedule.
+    static PLANNER_THREAD: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn counted() -> bool {
+    COUNTING.load(Ordering::Relaxed) && PLANNER_THREAD.with(|c| c.get())
+}
 
 // SAFETY: forwards to the system allocator, only counting (on every thread: the rollouts run
 // on the pool's threads).
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counted() {
             ALLOCS.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: same contract as the caller's.
@@ -31,7 +40,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counted() {
             ALLOCS.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: same contract as the caller's.
@@ -64,6 +73,9 @@ fn a_manipulation_iteration_allocates_nothing_after_warm_up() {
     let proto = model.clone();
     let mut mppi = Mppi::new(params, move || proto.clone());
     mppi.with_pool(|mppi| {
+        // every thread of the solver's pool, and this one, is a planner thread
+        rayon::broadcast(|_| PLANNER_THREAD.with(|c| c.set(true)));
+        PLANNER_THREAD.with(|c| c.set(true));
         for i in 0..20 {
             mppi.iterate(&x0, i as f64 * 0.01, &cost);
         }

@@ -69,6 +69,11 @@ impl<D: Dynamics> PerThread<D> {
     fn first(&mut self) -> &mut Worker<D> {
         self.0[0].get_mut()
     }
+
+    /// Every worker, through the owner's exclusive access (no iteration runs).
+    fn all(&mut self) -> impl Iterator<Item = &mut Worker<D>> {
+        self.0.iter_mut().map(|c| c.get_mut())
+    }
 }
 
 /// The solver, generic over the dynamics (one instance per worker) and, per call, the cost.
@@ -291,6 +296,14 @@ impl<D: Dynamics> Mppi<D> {
         let (nu, n, k) = (self.nu, self.n, self.k);
         let len = n * nu;
         let iteration = self.stats.iteration;
+        // every worker's state slot exists before the rollouts: with work stealing a thread
+        // may run its first rollout long after warm-up, and must not allocate the slot then
+        // (found by the no-alloc test, 1 allocation in about 1 of 20 runs)
+        for w in self.workers.all() {
+            if w.x.is_none() {
+                w.x = Some(x0.clone());
+            }
+        }
         {
             let u = &self.u;
             let cache = &self.cache;
