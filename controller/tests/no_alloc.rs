@@ -3,47 +3,11 @@
 
 use pathwise_controller::model::{Cost, Dynamics};
 use pathwise_controller::mppi::{Mppi, MppiParams};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-struct Counting;
-static COUNTING: AtomicBool = AtomicBool::new(false);
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-thread_local! {
-    /// Set on the planner's threads (the caller and the pool's workers): the test harness's
-    /// own threads (its timeout watcher, output capture) allocate on their own schedule.
-    static PLANNER_THREAD: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-fn counted() -> bool {
-    COUNTING.load(Ordering::Relaxed) && PLANNER_THREAD.with(|c| c.get())
-}
-
-// SAFETY: forwards to the system allocator, only counting (on every thread: the rollouts run
-// on the pool's threads).
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if counted() {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        if counted() {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(p, l, n) }
-    }
-}
+mod common;
 
 #[global_allocator]
-static A: Counting = Counting;
+static A: common::Counting = common::Counting;
 
 #[derive(Clone)]
 struct Integrators;
@@ -84,25 +48,18 @@ fn an_iteration_allocates_nothing_after_warm_up() {
         ..MppiParams::default()
     };
     let mut mppi = Mppi::new(p, || Integrators);
-    mppi.with_pool(|mppi| {
-        // every thread of the solver's pool, and this one, is a planner thread
-        rayon::broadcast(|_| PLANNER_THREAD.with(|c| c.set(true)));
-        PLANNER_THREAD.with(|c| c.set(true));
+    let allocs = mppi.with_pool(|mppi| {
+        common::mark_planner_threads();
         let mut x = vec![1.0, -1.0, 0.5, 0.2];
         for i in 0..20 {
             mppi.iterate(&x, i as f64 * 0.013, &Quadratic);
         }
-        ALLOCS.store(0, Ordering::Relaxed);
-        COUNTING.store(true, Ordering::Relaxed);
-        for i in 20..520 {
-            mppi.iterate(&x, i as f64 * 0.013, &Quadratic);
-            x[0] += 0.013 * mppi.solution()[0];
-        }
-        COUNTING.store(false, Ordering::Relaxed);
+        common::count_allocations(|| {
+            for i in 20..520 {
+                mppi.iterate(&x, i as f64 * 0.013, &Quadratic);
+                x[0] += 0.013 * mppi.solution()[0];
+            }
+        })
     });
-    assert_eq!(
-        ALLOCS.load(Ordering::Relaxed),
-        0,
-        "allocations in 500 iterations"
-    );
+    assert_eq!(allocs, 0, "allocations in 500 iterations");
 }

@@ -9,47 +9,11 @@ use pathwise_controller::mppi::Mppi;
 use pathwise_controller::process::ManipulationProblem;
 use pathwise_shared::config::PathwiseConfig;
 use pathwise_shared::model::SerialChain;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-struct Counting;
-static COUNTING: AtomicBool = AtomicBool::new(false);
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-thread_local! {
-    /// Set on the planner's threads (the caller and the pool's workers): the test harness's
-    /// own threads (its timeout watcher, output capture) allocate on their own schedule.
-    static PLANNER_THREAD: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-fn counted() -> bool {
-    COUNTING.load(Ordering::Relaxed) && PLANNER_THREAD.with(|c| c.get())
-}
-
-// SAFETY: forwards to the system allocator, only counting (on every thread: the rollouts run
-// on the pool's threads).
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if counted() {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        if counted() {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(p, l, n) }
-    }
-}
+mod common;
 
 #[global_allocator]
-static A: Counting = Counting;
+static A: common::Counting = common::Counting;
 
 // One test only in this file: the counter is process-wide.
 #[test]
@@ -72,23 +36,16 @@ fn a_manipulation_iteration_allocates_nothing_after_warm_up() {
     params.pin_threads = false;
     let proto = model.clone();
     let mut mppi = Mppi::new(params, move || proto.clone());
-    mppi.with_pool(|mppi| {
-        // every thread of the solver's pool, and this one, is a planner thread
-        rayon::broadcast(|_| PLANNER_THREAD.with(|c| c.set(true)));
-        PLANNER_THREAD.with(|c| c.set(true));
+    let allocs = mppi.with_pool(|mppi| {
+        common::mark_planner_threads();
         for i in 0..20 {
             mppi.iterate(&x0, i as f64 * 0.01, &cost);
         }
-        ALLOCS.store(0, Ordering::Relaxed);
-        COUNTING.store(true, Ordering::Relaxed);
-        for i in 20..220 {
-            mppi.iterate(&x0, i as f64 * 0.01, &cost);
-        }
-        COUNTING.store(false, Ordering::Relaxed);
+        common::count_allocations(|| {
+            for i in 20..220 {
+                mppi.iterate(&x0, i as f64 * 0.01, &cost);
+            }
+        })
     });
-    assert_eq!(
-        ALLOCS.load(Ordering::Relaxed),
-        0,
-        "allocations in 200 iterations"
-    );
+    assert_eq!(allocs, 0, "allocations in 200 iterations");
 }
