@@ -40,6 +40,7 @@ pub fn build(
             "rejected_plans": t.rejected_plans,
             "rejections": t.rejections,
             "safe_stops": t.safe_stops,
+            "world_changes": t.world_changes,
             "max_motion_without_plan_ms": t.max_motion_without_plan_ms,
             "max_velocity_ratio": t.max_velocity_ratio,
             "stats_available": o.tracker.is_some(),

@@ -35,10 +35,21 @@ struct TrackObserver {
     zero_command_at: Option<f64>,
     max_position_violation: f64,
     limits: Vec<pathwise_shared::model::JointLimits>,
+    /// Producer of the states seen, and the stamp of the first state of the newest world
+    /// (a restarted bridge).
+    state_producer: u64,
+    world_start_ns: Option<i64>,
+    /// Commands of the newest world that followed a plan from an older one.
+    old_world_commands: u64,
 }
 
 impl Observer for TrackObserver {
     fn observe_command(&mut self, t: f64, c: &Command) {
+        if let Some(w) = self.world_start_ns {
+            if c.header.stamp_ns >= w && c.safe_stop == 0 && c.plan_stamp_ns < w {
+                self.old_world_commands += 1;
+            }
+        }
         let Some((from, to)) = self.stop_window else {
             return;
         };
@@ -57,6 +68,12 @@ impl Observer for TrackObserver {
     }
 
     fn observe(&mut self, t: f64, s: &RobotState, plan: Option<&Plan>) {
+        if s.header.producer_id != self.state_producer {
+            if self.state_producer != 0 {
+                self.world_start_ns = Some(s.header.stamp_ns);
+            }
+            self.state_producer = s.header.producer_id;
+        }
         if let Some(j) = s.qdot[..self.n]
             .iter()
             .position(|v| v.abs() > REST_VELOCITY)
@@ -152,6 +169,9 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         safe_stop_at: None,
         zero_command_at: None,
         limits: chain.limits.clone(),
+        state_producer: 0,
+        world_start_ns: None,
+        old_world_commands: 0,
     };
     let mut controller = vec!["plan".to_string(), "publish".into()];
     controller.extend(args.profile.to_flags());
@@ -188,6 +208,7 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         && obs.max_position_violation <= 1e-3;
     let ok = tracked
         && safe
+        && obs.old_world_commands == 0
         && outcome.unexpected_exits.is_empty()
         && !outcome.timed_out
         && outcome.leftover_services.is_empty()
@@ -214,6 +235,8 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
             "safe_stop_after_bridge_kill_s": bridge_kill_at.zip(obs.safe_stop_at).map(|(k, s)| s - k),
             "zero_command_after_bridge_kill_s": bridge_kill_at.zip(obs.zero_command_at).map(|(k, z)| z - k),
             "state_max_age_s": cfg.tracker.state_max_age_s,
+            "new_world_at_s": obs.world_start_ns.map(|w| w as f64 * 1e-9),
+            "commands_on_older_world_plans": obs.old_world_commands,
             "bridge_restarts": outcome.roles.iter().find(|r| r.0 == "simbridge").map(|r| r.3),
             "tracker_killed_at_s": tracker_kill_at,
             "at_rest_after_tracker_kill_s": tracker_kill_at.map(rest_after),

@@ -1,6 +1,7 @@
 //! Faults injected into the real processes on the simulated clock (issue 5): a planner killed
 //! and restarted, a planner frozen with SIGSTOP and continued, a tracker killed and restarted
-//! (the bridge's watchdog holds the robot meanwhile), a bridge killed and restarted. Each run
+//! (the bridge's watchdog holds the robot meanwhile), a bridge killed and restarted (a new
+//! world, in which the tracker follows no plan of the old one). Each run
 //! checks the physical outcome in the simulation: the drawer still opens, no joint exceeds a
 //! limit, and the robot stops moving within the stated bound once its plans stop.
 
@@ -72,15 +73,17 @@ fn a_killed_tracker_is_restarted_and_the_drawer_still_opens() {
 }
 
 #[test]
-fn a_killed_bridge_stops_the_tracker_and_a_new_bridge_continues_the_clock() {
+fn a_restarted_bridge_is_a_new_world_where_no_older_plan_is_followed() {
     let env = test_env!("kill-bridge");
+    // restarted 0.1 s later: the plan of before the gap is younger than its age limit
+    // (0.5 s), so only the new-world rule keeps the tracker from following it
     let (out, r) = env.sim(
         &[
             "track",
             "--seconds",
             "5",
             "--fault",
-            "kill-simbridge@1.5s,restart@2.5s",
+            "kill-simbridge@1.5s,restart@1.6s",
         ],
         120,
     );
@@ -90,9 +93,10 @@ fn a_killed_bridge_stops_the_tracker_and_a_new_bridge_continues_the_clock() {
     assert_eq!(f(task, "bridge_restarts"), 1.0);
     // the new bridge continued the clock: the run reached its 5 s
     assert!(f(&r, "sim_seconds") >= 5.0, "{stderr}");
-    // the tracker stopped rather than acting on the old plan in the new world
-    assert!(f(task, "safe_stop_after_bridge_kill_s") <= 1.0 + 0.05);
-    assert!(f(&r, "lowlevel.safe_stops") >= 1.0);
+    assert!(f(task, "new_world_at_s") >= 1.6, "{task}");
+    // the tracker saw the new world, and no command in it followed a plan of the old one
+    assert_eq!(f(&r, "lowlevel.world_changes"), 1.0);
+    assert_eq!(f(task, "commands_on_older_world_plans"), 0.0, "{task}");
     // and tracked the plan again in the new world, within the stated tolerance
     assert_eq!(task["tracked"], true, "{task}");
     assert!(f(&r, "lowlevel.max_velocity_ratio") <= 1.0);

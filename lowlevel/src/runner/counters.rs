@@ -27,6 +27,8 @@ pub struct LoopCounters {
     pub last_rejection: AtomicU32,
     /// Entries into safe stop.
     pub safe_stops: AtomicU64,
+    /// New worlds seen: states from a new bridge instance.
+    pub world_changes: AtomicU64,
     /// Latest clock time (ns).
     pub clock_ns: AtomicI64,
     /// Largest velocity ratio, as f64 bits.
@@ -57,6 +59,7 @@ impl Default for LoopCounters {
             rejected_plans: AtomicU64::new(0),
             last_rejection: AtomicU32::new(0),
             safe_stops: AtomicU64::new(0),
+            world_changes: AtomicU64::new(0),
             clock_ns: AtomicI64::new(0),
             max_velocity_ratio_bits: AtomicU64::new(0f64.to_bits()),
             in_safe_stop: AtomicBool::new(true),
@@ -113,6 +116,10 @@ pub struct TrackerSummary {
     pub rejected_plans: u64,
     /// Entries into safe stop.
     pub safe_stops: u64,
+    /// New worlds seen: states from a new bridge instance, after which no older plan is
+    /// acted on.
+    #[serde(default)]
+    pub world_changes: u64,
     /// Largest |command| / limit.
     pub max_velocity_ratio: f64,
     /// State IPC latency (us).
@@ -164,6 +171,7 @@ impl LoopCounters {
             plan_age_ms: self.plan_age_ms.summary().into(),
             rejected_plans: self.rejected_plans.load(Ordering::Relaxed),
             safe_stops: self.safe_stops.load(Ordering::Relaxed),
+            world_changes: self.world_changes.load(Ordering::Relaxed),
             max_velocity_ratio: f64::from_bits(
                 self.max_velocity_ratio_bits.load(Ordering::Relaxed),
             ),

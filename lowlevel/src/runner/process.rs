@@ -184,6 +184,8 @@ impl TrackerLoop {
         c.in_safe_stop.store(outcome.safe_stop, Ordering::Relaxed);
         c.safe_stops
             .store(self.tracker.safe_stops(), Ordering::Relaxed);
+        c.world_changes
+            .store(self.tracker.world_changes(), Ordering::Relaxed);
         if let Some(age) = outcome.plan_age_ns {
             c.plan_age_ms.record(age as f64 * 1e-6);
         }

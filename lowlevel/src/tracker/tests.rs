@@ -228,3 +228,30 @@ fn near_a_position_limit_the_reference_slows_down() {
     assert_eq!(out.velocity[6], 0.0, "no motion further past the limit");
     assert!(out.velocity[5] > 0.4);
 }
+
+#[test]
+fn a_restarted_bridge_is_a_new_world_where_older_plans_are_not_followed() {
+    let mut t = tracker();
+    let mut out = Command::default();
+    let mut s = state();
+    s.header = Header::new(1, 7, 0);
+    t.offer_plan(&constant_plan(1, 0, 0.1), 0).unwrap();
+    run(&mut t, &s, 0, 200, &mut out);
+    assert!((out.velocity[3] - 0.1).abs() < 1e-12);
+    // a new bridge (producer 8) whose robot stands still, within the old plan's span
+    s.header = Header::new(1, 8, 250 * MS);
+    let o = run(&mut t, &s, 250, 251, &mut out);
+    assert!(
+        o[0].entered_safe_stop,
+        "the old world's plan is not acted on"
+    );
+    assert_eq!(t.world_changes(), 1);
+    // the ramp starts from the measured velocity (zero), not from the old command
+    assert!(out.velocity[..10].iter().all(|v| *v == 0.0), "{out:?}");
+    // a plan computed from the new world's state is followed
+    t.offer_plan(&constant_plan(2, 250 * MS, 0.1), 250 * MS)
+        .unwrap();
+    let o = run(&mut t, &s, 251, 400, &mut out);
+    assert!(!o.last().unwrap().safe_stop);
+    assert!((out.velocity[3] - 0.1).abs() < 1e-12);
+}

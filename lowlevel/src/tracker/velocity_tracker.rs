@@ -178,6 +178,11 @@ pub struct Tracker {
     stopping: bool,
     safe_stops: u64,
     scratch: [f64; MAX_DOF],
+    /// Producer of the states in use: a new one is a new bridge, hence a new world.
+    state_producer: u64,
+    /// Stamp of the first state of the current world; older plans are never acted on.
+    world_start_ns: i64,
+    world_changes: u64,
 }
 
 impl Tracker {
@@ -194,6 +199,9 @@ impl Tracker {
             stopping: true,
             safe_stops: 0,
             scratch: [0.0; MAX_DOF],
+            state_producer: 0,
+            world_start_ns: i64::MIN,
+            world_changes: 0,
         }
     }
 
@@ -218,6 +226,44 @@ impl Tracker {
         self.safe_stops
     }
 
+    /// Times the states' producer changed (a restarted bridge: a new world).
+    pub fn world_changes(&self) -> u64 {
+        self.world_changes
+    }
+
+    /// A state from a new producer is a new world (a restarted bridge): no plan computed
+    /// before it is acted on, the reference restarts from the measured velocity and the
+    /// integrators from zero.
+    fn follow_world(&mut self, state: &RobotState, fresh: bool) {
+        let producer = state.header.producer_id;
+        if producer == self.state_producer || producer == 0 {
+            return;
+        }
+        if self.state_producer != 0 {
+            self.world_changes += 1;
+            self.world_start_ns = state.header.stamp_ns;
+            let n = self.params.n_dof;
+            for j in 0..n {
+                let measured = if fresh { state.qdot[j] } else { 0.0 };
+                self.u_ref[j] = self.params.limits[j].clamp_velocity(measured);
+                self.integral[j] = 0.0;
+                if self.stopping {
+                    self.ramp_step[j] = self.ramp_step_from(j);
+                }
+            }
+        }
+        self.state_producer = producer;
+    }
+
+    /// Per-tick ramp decrement of joint `j` that brings its reference to zero within the ramp
+    /// time, never decelerating beyond the limit.
+    fn ramp_step_from(&self, j: usize) -> f64 {
+        let p = &self.params;
+        (self.u_ref[j].abs() * p.dt / p.ramp_time)
+            .min(p.accel[j] * p.dt)
+            .max(1e-9)
+    }
+
     /// Takes the latest rejection reason, for once-per-burst logging.
     pub fn take_last_rejection(&mut self) -> Option<PlanRejection> {
         self.gate.take_last_rejection()
@@ -225,10 +271,11 @@ impl Tracker {
 
     /// One tick: writes the command into `out`. Never allocates, never blocks.
     pub fn tick(&mut self, input: TickInput<'_>, out: &mut Command) -> TickOutcome {
+        self.follow_world(input.state, input.state_fresh);
         let p = &self.params;
         let n = p.n_dof;
         let (q, qdot) = (&input.state.q, &input.state.qdot);
-        // 1. Reference from the plan, if plan and state are healthy.
+        // 1. Reference from the plan, if plan and state are healthy and of the same world.
         let mut plan_age_ns = None;
         let mut healthy = input.state_fresh;
         match self.gate.current() {
@@ -236,6 +283,7 @@ impl Tracker {
                 let age = input.now_ns - plan.header.stamp_ns;
                 plan_age_ns = Some(age);
                 if age > p.plan_max_age_ns
+                    || plan.header.stamp_ns < self.world_start_ns
                     || interpolate(plan, input.now_ns, &mut self.scratch) == Interpolated::PastEnd
                 {
                     healthy = false;
@@ -244,6 +292,10 @@ impl Tracker {
             None => healthy = false,
         }
         let mut entered = false;
+        out.plan_stamp_ns = match self.gate.current() {
+            Some(plan) if healthy => plan.header.stamp_ns,
+            _ => 0,
+        };
         if healthy {
             self.stopping = false;
             for j in 0..n {
@@ -259,9 +311,7 @@ impl Tracker {
                 self.safe_stops += 1;
                 entered = true;
                 for j in 0..n {
-                    self.ramp_step[j] = (self.u_ref[j].abs() * p.dt / p.ramp_time)
-                        .min(p.accel[j] * p.dt)
-                        .max(1e-9);
+                    self.ramp_step[j] = self.ramp_step_from(j);
                 }
             }
             for j in 0..n {
