@@ -10,6 +10,12 @@ pub enum FaultKind {
     StopController,
     /// SIGCONT the controller.
     ContController,
+    /// Every controller iteration takes [`SLOW_PLANNER_FACTOR`](pathwise_shared::fault_signals::SLOW_PLANNER_FACTOR) times as long: on the simulated clock
+    /// it plans every tenth period (in simulated time), on the realtime clock it sleeps nine
+    /// iteration times after each (SIGRTMIN+1 to the controller).
+    SlowController,
+    /// The controller iterates at its normal rate again (SIGRTMIN+2).
+    NormalController,
     /// SIGKILL the tracker.
     KillLowlevel,
     /// SIGKILL the bridge.
@@ -43,6 +49,8 @@ pub fn parse_faults(list: &str) -> Result<Vec<Fault>, String> {
             "kill-controller" => FaultKind::KillController,
             "stop-controller" => FaultKind::StopController,
             "cont-controller" => FaultKind::ContController,
+            "slow-controller" => FaultKind::SlowController,
+            "normal-controller" => FaultKind::NormalController,
             "kill-lowlevel" => FaultKind::KillLowlevel,
             "kill-simbridge" => FaultKind::KillSimbridge,
             "restart" => FaultKind::Restart,
@@ -50,7 +58,7 @@ pub fn parse_faults(list: &str) -> Result<Vec<Fault>, String> {
             other => {
                 return Err(format!(
                     "--fault: unknown event '{other}'; allowed: kill-controller, stop-controller, \
-                     cont-controller, kill-lowlevel, kill-simbridge, restart, corrupt-plan"
+                     cont-controller, slow-controller, normal-controller, kill-lowlevel, kill-simbridge, restart, corrupt-plan"
                 ))
             }
         };

@@ -212,8 +212,16 @@ pub fn run_stack(
                     killed.push(i);
                 }
                 FaultKind::StopController => roles[CONTROLLER].signal(libc::SIGSTOP),
-                FaultKind::CorruptPlan => roles[CONTROLLER].signal(libc::SIGUSR1),
+                FaultKind::CorruptPlan => {
+                    roles[CONTROLLER].signal(pathwise_shared::fault_signals::CORRUPT_PLANS)
+                }
                 FaultKind::ContController => roles[CONTROLLER].signal(libc::SIGCONT),
+                FaultKind::SlowController => {
+                    roles[CONTROLLER].signal(pathwise_shared::fault_signals::slow_planner())
+                }
+                FaultKind::NormalController => {
+                    roles[CONTROLLER].signal(pathwise_shared::fault_signals::normal_planner())
+                }
                 FaultKind::Restart => {
                     if o.clock == ClockMode::Sim {
                         // a new bridge continues the clock where the old one stopped

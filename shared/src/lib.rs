@@ -8,6 +8,7 @@
 
 pub mod clock;
 pub mod config;
+pub mod fault_signals;
 pub mod histogram;
 pub mod ipc;
 pub mod messages;

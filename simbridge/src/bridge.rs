@@ -23,6 +23,8 @@ use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
+/// Longest planning period a plan may announce (`Plan::next_plan_ns`) for the gate to honour.
+const MAX_PLANNING_PERIOD_NS: i64 = 1_000_000_000;
 /// Poll interval while the clock is held for the planner (a planner iteration takes
 /// milliseconds; polling faster would only take CPU from it).
 const GATE_POLL: Duration = Duration::from_micros(100);
@@ -122,7 +124,7 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
         .planner_gate
         .filter(|_| clock == ClockMode::Sim)
         .map(|g| (g * 1e9).round() as i64);
-    let mut newest_plan_stamp: Option<i64> = None;
+    let mut newest_plan_due: Option<i64> = None;
     let mut planner_present = false;
     let stop = pathwise_shared::rt::termination_flag();
     let producer = ipc::new_producer_id();
@@ -270,7 +272,15 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
             let mut gate_polls = 0u32;
             loop {
                 if let Some(p) = ipc::take_latest(&plan_sub) {
-                    newest_plan_stamp = Some(p.header.stamp_ns);
+                    // the clock may run to the time the planner says its next plan is due
+                    // (a slowed planner says later), else one gate period past this plan
+                    let due = if p.next_plan_ns > p.header.stamp_ns {
+                        p.next_plan_ns
+                            .min(p.header.stamp_ns + MAX_PLANNING_PERIOD_NS)
+                    } else {
+                        p.header.stamp_ns + gate
+                    };
+                    newest_plan_due = Some(due);
                     if !planner_present {
                         tracing::info!(
                             "simbridge: planner in lock-step (period {} ms)",
@@ -282,13 +292,13 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
                 if stop.load(Ordering::Relaxed) {
                     break;
                 }
-                let Some(stamp) = newest_plan_stamp else {
+                let Some(due) = newest_plan_due else {
                     // a planner is expected: the clock starts with its first plan
                     let _ = state_pub.update_connections();
                     std::thread::sleep(Duration::from_micros(50));
                     continue;
                 };
-                if t_ns + dt_ns <= stamp + gate {
+                if t_ns + dt_ns <= due {
                     break;
                 }
                 if !planner_present || monotonic_ns() > deadline {

@@ -1,9 +1,9 @@
 //! Faults injected into the real processes on the simulated clock (issue 5): a planner killed
-//! and restarted, a planner frozen with SIGSTOP and continued, a tracker killed and restarted
-//! (the bridge's watchdog holds the robot meanwhile), a bridge killed and restarted (a new
-//! world, in which the tracker follows no plan of the old one). Each run
-//! checks the physical outcome in the simulation: the drawer still opens, no joint exceeds a
-//! limit, and the robot stops moving within the stated bound once its plans stop.
+//! and restarted, a planner frozen with SIGSTOP and continued, a planner ten times slower, a
+//! tracker killed and restarted (the bridge's watchdog holds the robot meanwhile), a bridge
+//! killed and restarted (a new world, in which the tracker follows no plan of the old one).
+//! Each run checks the physical outcome in the simulation: the drawer still opens, no joint
+//! exceeds a limit, and the robot stops moving within the stated bound once its plans stop.
 
 use pathwise_tests::{f, test_env};
 
@@ -62,6 +62,17 @@ fn a_frozen_planner_stops_the_robot_and_the_drawer_opens_once_it_continues() {
     assert!(f(&r, "lowlevel.safe_stops") >= 1.0);
     let unplanned = f(&r, "lowlevel.max_motion_without_plan_ms");
     assert!(unplanned <= UNPLANNED_MOTION_BOUND_MS, "{unplanned} ms");
+}
+
+#[test]
+fn a_ten_times_slower_planner_runs_on_older_plans_and_the_drawer_still_opens() {
+    let r = drawer_with("slow-planner", "slow-controller@6s,normal-controller@10s");
+    assert_eq!(restarts(&r, "controller"), 0.0);
+    // one plan per 10 periods (5 ms of simulated time normally): the tracker ran plans up to
+    // 50 ms old, well inside their age limit (0.5 s), so it never had to stop
+    let age = f(&r, "lowlevel.plan_age_ms.max");
+    assert!((45.0..=60.0).contains(&age), "{age} ms");
+    assert_eq!(f(&r, "lowlevel.safe_stops"), 0.0);
 }
 
 #[test]

@@ -5,6 +5,9 @@ use super::{ControllerError, ControllerSummary};
 use crate::model::{Cost, Dynamics};
 use crate::mppi::{IterationStats, Mppi};
 use pathwise_shared::clock::{monotonic_ns, ClockMode};
+use pathwise_shared::fault_signals::{
+    normal_planner, slow_planner, CORRUPT_PLANS, SLOW_PLANNER_FACTOR,
+};
 use pathwise_shared::ipc;
 use pathwise_shared::services::ServiceNames;
 use pathwise_shared::{Header, Plan, PlannerStats, RobotState, Task};
@@ -62,8 +65,15 @@ pub fn control_loop<P: Problem>(
     // fault injection (`--fault corrupt-plan`): SIGUSR1 makes the next second of the clock's
     // plans corrupt, so that the tracker's rejection is exercised end to end
     let corrupt = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let _ = pathwise_shared::rt::register_flag(libc::SIGUSR1, std::sync::Arc::clone(&corrupt));
+    let _ = pathwise_shared::rt::register_flag(CORRUPT_PLANS, std::sync::Arc::clone(&corrupt));
     let mut corrupt_until_ns = i64::MIN;
+    // fault injection (`--fault slow-controller`, `normal-controller`): iterations that take
+    // SLOW_PLANNER_FACTOR times as long, in simulated time on the simulated clock
+    let slow_on = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let slow_off = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let _ = pathwise_shared::rt::register_flag(slow_planner(), std::sync::Arc::clone(&slow_on));
+    let _ = pathwise_shared::rt::register_flag(normal_planner(), std::sync::Arc::clone(&slow_off));
+    let mut slowdown = 1i64;
     let mut corrupt_sent = 0u64;
     let producer = ipc::new_producer_id();
     let n = mppi.steps();
@@ -113,6 +123,14 @@ pub fn control_loop<P: Problem>(
             std::thread::sleep(Duration::from_micros(20));
             continue;
         }
+        if slow_on.swap(false, Ordering::Relaxed) {
+            tracing::warn!("controller: fault injection: iterations {SLOW_PLANNER_FACTOR}x slower");
+            slowdown = SLOW_PLANNER_FACTOR;
+        }
+        if slow_off.swap(false, Ordering::Relaxed) {
+            tracing::info!("controller: fault injection over: iterations at the normal rate");
+            slowdown = 1;
+        }
         let t = task.expect("ready implies a task");
         let x0 = problem.start_state(&state);
         let t0 = state.header.stamp_ns as f64 * 1e-9;
@@ -128,6 +146,11 @@ pub fn control_loop<P: Problem>(
         plan.header = Header::new(seq, producer, state.header.stamp_ns);
         plan.state_seq = state.header.seq;
         plan.t0_ns = state.header.stamp_ns;
+        // on the simulated clock the bridge holds the clock here until the next plan is out
+        plan.next_plan_ns = match clock {
+            ClockMode::Sim => state.header.stamp_ns + slowdown * period_ns,
+            ClockMode::Realtime => 0,
+        };
         if corrupt.swap(false, Ordering::Relaxed) {
             corrupt_until_ns = state.header.stamp_ns + 1_000_000_000;
             tracing::warn!("controller: fault injection: corrupt plans for 1 s");
@@ -177,8 +200,14 @@ pub fn control_loop<P: Problem>(
         let _ = stats_pub.send_copy(stats);
         notifier.ready("planning");
         notifier.watchdog();
-        if clock == ClockMode::Sim {
-            next_ns = state.header.stamp_ns + period_ns;
+        match clock {
+            ClockMode::Sim => next_ns = plan.next_plan_ns,
+            ClockMode::Realtime if slowdown > 1 => {
+                // the iteration took `ms`; make it take `slowdown` times that
+                let extra = ms * (slowdown - 1) as f64;
+                std::thread::sleep(Duration::from_secs_f64(extra * 1e-3));
+            }
+            ClockMode::Realtime => {}
         }
     }
     Ok(ControllerSummary::from_samples(

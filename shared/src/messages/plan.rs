@@ -7,7 +7,7 @@ use iceoryx2::prelude::ZeroCopySend;
 /// between knots (paper, section III-B).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("pathwise::Plan::v1")]
+#[type_name("pathwise::Plan::v2")]
 pub struct Plan {
     /// Producer, sequence number and the time the plan was published.
     pub header: Header,
@@ -21,6 +21,11 @@ pub struct Plan {
     pub n_knots: u32,
     /// Number of joints per knot.
     pub n_dof: u32,
+    /// Clock time (ns) by which the producer says its next plan will be out; 0 when it does
+    /// not say (scripted plans, the realtime clock). On the simulated clock the bridge holds
+    /// the clock at this time until the next plan comes, so a slow planner is slow in
+    /// simulated time too.
+    pub next_plan_ns: i64,
     /// Velocity reference per knot and joint.
     pub u: [[f64; MAX_DOF]; MAX_KNOTS],
 }
@@ -34,6 +39,7 @@ impl Default for Plan {
             dt_ns: 0,
             n_knots: 0,
             n_dof: 0,
+            next_plan_ns: 0,
             u: [[0.0; MAX_DOF]; MAX_KNOTS],
         }
     }
