@@ -164,6 +164,7 @@ fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
         wall_limit_s: a.seconds * 3.0 + 30.0,
         bridge_extra: Vec::new(),
         trace: None,
+        hardware_arm: None,
     };
     let controller = vec![
         "plan".into(),

@@ -36,6 +36,9 @@ pub enum Commands {
     /// The simulated robot and world (a stack process).
     #[command(hide = true)]
     Simbridge(pathwise_simbridge::bridge::SimbridgeArgs),
+    /// The real robot's bridge (a stack process; also the `hwbridge` binary).
+    #[command(hide = true)]
+    Hwbridge(pathwise_hwbridge::bridge_loop::HwbridgeArgs),
     /// The 1 kHz tracker (a stack process).
     #[command(hide = true)]
     Lowlevel(pathwise_lowlevel::runner::LowlevelArgs),
@@ -144,6 +147,7 @@ impl SimCommon {
             wall_limit_s: self.wall_limit,
             bridge_extra: Vec::new(),
             trace: self.trace.clone(),
+            hardware_arm: None,
         })
     }
 

@@ -28,6 +28,14 @@ pub fn main_entry() -> ! {
     pathwise_shared::process::init_logging();
     let cli = Cli::parse();
     let code = match &cli.command {
+        Commands::Hwbridge(a) => match pathwise_hwbridge::bridge_loop::run(a) {
+            Ok(s) if s.hardware_lost.is_some() => 1,
+            Ok(_) => 0,
+            Err(e) => {
+                eprintln!("hwbridge: error: {e}");
+                e.exit_code()
+            }
+        },
         Commands::Simbridge(a) => match pathwise_simbridge::bridge::run(a) {
             Ok(_) => 0,
             Err(e) => {

@@ -17,9 +17,10 @@ pub fn build(
 ) -> Value {
     let t = o.tracker.clone().unwrap_or_default();
     let b = o.bridge.clone().unwrap_or_default();
-    let logs: Vec<String> = ["simbridge.log", "lowlevel.log", "controller.log"]
+    let logs: Vec<String> = o
+        .roles
         .iter()
-        .map(|f| run_dir.join(f).display().to_string())
+        .map(|r| run_dir.join(format!("{}.log", r.0)).display().to_string())
         .collect();
     json!({
         "command": command,
@@ -55,6 +56,7 @@ pub fn build(
             "max_position_limit_violation": b.max_position_limit_violation,
             "stats_available": o.bridge.is_some(),
         },
+        "hwbridge": o.hw_bridge,
         "ipc": {
             "state_to_lowlevel_us": {"p50": t.state_to_lowlevel_us.p50, "p99": t.state_to_lowlevel_us.p99},
             "state_to_command_via_plan_us": t.state_to_command_us,

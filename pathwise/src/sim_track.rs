@@ -118,6 +118,14 @@ pub struct SimTrackArgs {
     /// The scripted plan's velocity profile.
     #[command(flatten)]
     pub profile: ProfileArgs,
+    /// Joints the plan moves (indices, comma-separated); the others are held at zero
+    /// velocity. Default all.
+    #[arg(long, value_delimiter = ',')]
+    pub joints: Option<Vec<usize>>,
+    /// Drive the real robot's bridge (hwbridge) against the arm at this FCI address,
+    /// `host:port`, instead of simbridge (realtime clock; a fake FCI server in the tests).
+    #[arg(long)]
+    pub hwbridge: Option<String>,
     /// Flags every `sim` command takes.
     #[command(flatten)]
     pub common: crate::cli::SimCommon,
@@ -131,6 +139,8 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
     let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
         .map_err(|e| e.to_string())?;
     let mut opts = args.common.stack_options(&cfg, args.seconds, "sim-track")?;
+    opts.hardware_arm = args.hwbridge.clone();
+    let scripted = |j: usize| args.joints.as_ref().is_none_or(|js| js.contains(&j));
     let kill_at = opts
         .faults
         .iter()
@@ -175,6 +185,10 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
     };
     let mut controller = vec!["plan".to_string(), "publish".into()];
     controller.extend(args.profile.to_flags());
+    if let Some(js) = &args.joints {
+        let list: Vec<String> = js.iter().map(|j| j.to_string()).collect();
+        controller.extend(["--joints".into(), list.join(",")]);
+    }
     let outcome = run_stack(&mut opts, controller, &mut obs)?;
     let n = chain.dof();
     let rms: Vec<f64> = (0..n)
@@ -183,7 +197,15 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
     let amplitude: Vec<f64> = chain
         .limits
         .iter()
-        .map(|l| pattern_value(Pattern::Step, args.profile.amplitude, 1.0, l.velocity, 0.0).abs())
+        .enumerate()
+        .map(|(j, l)| {
+            let a = if scripted(j) {
+                args.profile.amplitude
+            } else {
+                0.0
+            };
+            pattern_value(Pattern::Step, a, 1.0, l.velocity, 0.0).abs()
+        })
         .collect();
     let tol: Vec<f64> = amplitude
         .iter()
@@ -203,9 +225,12 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
     let stopped_after = kill_at.map(rest_after);
     let t = outcome.tracker.clone().unwrap_or_default();
     let b = outcome.bridge.clone().unwrap_or_default();
-    let safe = t.max_velocity_ratio <= 1.0
-        && b.max_measured_velocity_ratio <= 1.0
-        && obs.max_position_violation <= 1e-3;
+    let measured_ratio = match &outcome.hw_bridge {
+        Some(h) => h.max_measured_velocity_ratio,
+        None => b.max_measured_velocity_ratio,
+    };
+    let safe =
+        t.max_velocity_ratio <= 1.0 && measured_ratio <= 1.0 && obs.max_position_violation <= 1e-3;
     let ok = tracked
         && safe
         && obs.old_world_commands == 0
@@ -214,7 +239,7 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         && outcome.leftover_services.is_empty()
         // a process killed by a fault and not restarted writes no statistics
         && (outcome.tracker.is_some() || tracker_kill_at.is_some())
-        && (outcome.bridge.is_some() || bridge_kill_at.is_some());
+        && (outcome.bridge.is_some() || outcome.hw_bridge.is_some() || bridge_kill_at.is_some());
     let report = crate::report::build(
         "sim track",
         ok,
@@ -237,7 +262,7 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
             "state_max_age_s": cfg.tracker.state_max_age_s,
             "new_world_at_s": obs.world_start_ns.map(|w| w as f64 * 1e-9),
             "commands_on_older_world_plans": obs.old_world_commands,
-            "bridge_restarts": outcome.roles.iter().find(|r| r.0 == "simbridge").map(|r| r.3),
+            "bridge_restarts": outcome.roles.first().map(|r| r.3),
             "tracker_killed_at_s": tracker_kill_at,
             "at_rest_after_tracker_kill_s": tracker_kill_at.map(rest_after),
             "command_timeout_s": cfg.sim.command_timeout_s,

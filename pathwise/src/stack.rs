@@ -41,6 +41,9 @@ pub struct StackOptions {
     pub bridge_extra: Vec<String>,
     /// Write one Chrome/Perfetto trace of every process's spans here (`--trace`).
     pub trace: Option<PathBuf>,
+    /// Run hwbridge against the arm at this FCI address instead of simbridge (realtime
+    /// clock only).
+    pub hardware_arm: Option<String>,
 }
 
 /// Observes the run, one state sample at a time (the launcher samples the newest state).
@@ -68,6 +71,8 @@ pub struct StackOutcome {
     pub tracker: Option<TrackerSummary>,
     /// Bridge statistics (from its file).
     pub bridge: Option<BridgeSummary>,
+    /// hwbridge's statistics, when it was the bridge.
+    pub hw_bridge: Option<pathwise_hwbridge::bridge_loop::HwbridgeSummary>,
     /// Plans seen by the launcher and their distinct producers.
     pub plans_seen: u64,
     /// Faults as injected.
@@ -104,19 +109,34 @@ pub fn run_stack(
     std::fs::create_dir_all(&o.run_dir)
         .map_err(|e| format!("cannot create {}: {e}", o.run_dir.display()))?;
     let exe = std::env::current_exe().map_err(|e| format!("cannot find own executable: {e}"))?;
-    let stats_bridge = o.run_dir.join("simbridge.json");
+    let bridge_name = if o.hardware_arm.is_some() {
+        if o.clock != ClockMode::Realtime {
+            return Err("hwbridge runs on the realtime clock only: add --clock realtime".into());
+        }
+        "hwbridge"
+    } else {
+        "simbridge"
+    };
+    let stats_bridge = o.run_dir.join(format!("{bridge_name}.json"));
     let stats_tracker = o.run_dir.join("lowlevel.json");
     let _ = std::fs::remove_file(&stats_bridge);
     let _ = std::fs::remove_file(&stats_tracker);
-    let mut bridge_args = common_args("simbridge", o);
+    let mut bridge_args = common_args(bridge_name, o);
     bridge_args.extend(["--stats".into(), stats_bridge.display().to_string()]);
-    bridge_args.extend(o.bridge_extra.iter().cloned());
+    match &o.hardware_arm {
+        Some(a) => bridge_args.extend(["--arm-address".into(), a.clone()]),
+        None => bridge_args.extend(o.bridge_extra.iter().cloned()),
+    }
     let mut tracker_args = common_args("lowlevel", o);
     tracker_args.extend(["--stats".into(), stats_tracker.display().to_string()]);
     let mut ctl_args = controller_args;
     ctl_args.extend(common_args("", o).into_iter().skip(1));
     let mut roles = [
-        Role::new("simbridge", bridge_args, o.run_dir.join("simbridge.log")),
+        Role::new(
+            bridge_name,
+            bridge_args,
+            o.run_dir.join(format!("{bridge_name}.log")),
+        ),
         Role::new("lowlevel", tracker_args, o.run_dir.join("lowlevel.log")),
         Role::new("controller", ctl_args, o.run_dir.join("controller.log")),
     ];
@@ -277,7 +297,7 @@ pub fn run_stack(
     }
     drop((state_sub, plan_sub, cmd_sub, stats_sub, node));
     if let Some(out) = &o.trace {
-        match crate::trace::merge(&o.run_dir, &["simbridge", "lowlevel", "controller"], out) {
+        match crate::trace::merge(&o.run_dir, &[bridge_name, "lowlevel", "controller"], out) {
             Ok(n) => tracing::info!("trace: {n} events in {}", out.display()),
             Err(e) => tracing::warn!("trace: {e}"),
         }
@@ -301,7 +321,12 @@ pub fn run_stack(
             })
             .collect(),
         tracker: read(&stats_tracker).and_then(|t| serde_json::from_str(&t).ok()),
-        bridge: read(&stats_bridge).and_then(|t| serde_json::from_str(&t).ok()),
+        bridge: read(&stats_bridge)
+            .filter(|_| bridge_name == "simbridge")
+            .and_then(|t| serde_json::from_str(&t).ok()),
+        hw_bridge: read(&stats_bridge)
+            .filter(|_| bridge_name == "hwbridge")
+            .and_then(|t| serde_json::from_str(&t).ok()),
         plans_seen,
         faults: o.faults.clone(),
         interrupted: interrupted.load(Ordering::Relaxed),

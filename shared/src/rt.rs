@@ -32,20 +32,7 @@ pub fn make_realtime(priority: i32, core: Option<usize>) -> RtGrant {
         );
     }
     if priority > 0 {
-        let param = libc::sched_param {
-            sched_priority: priority,
-        };
-        // SAFETY: valid sched_param pointer; pid 0 is the calling thread.
-        grant.fifo = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } == 0;
-        if grant.fifo {
-            tracing::info!("real-time: SCHED_FIFO priority {priority}");
-        } else {
-            tracing::warn!(
-                "real-time: SCHED_FIFO priority {priority} not permitted ({}); running under \
-                 SCHED_OTHER, expect more jitter (grant CAP_SYS_NICE or LimitRTPRIO)",
-                std::io::Error::last_os_error()
-            );
-        }
+        grant.fifo = set_fifo_priority(priority);
     }
     if let Some(core) = core {
         let ids = core_affinity_ids();
@@ -65,6 +52,25 @@ pub fn make_realtime(priority: i32, core: Option<usize>) -> RtGrant {
         }
     }
     grant
+}
+
+/// Puts the calling thread under SCHED_FIFO at `priority` (1..=99); logs what was granted.
+pub fn set_fifo_priority(priority: i32) -> bool {
+    let param = libc::sched_param {
+        sched_priority: priority,
+    };
+    // SAFETY: valid sched_param pointer; pid 0 is the calling thread.
+    let fifo = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } == 0;
+    if fifo {
+        tracing::info!("real-time: SCHED_FIFO priority {priority}");
+    } else {
+        tracing::warn!(
+            "real-time: SCHED_FIFO priority {priority} not permitted ({}); running under \
+             SCHED_OTHER, expect more jitter (grant CAP_SYS_NICE or LimitRTPRIO)",
+            std::io::Error::last_os_error()
+        );
+    }
+    fifo
 }
 
 fn core_affinity_ids() -> usize {

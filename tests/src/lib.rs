@@ -1,6 +1,8 @@
 //! Helpers for the multi-process tests: the launcher binary, a service prefix and folder per
 //! test (so tests run in parallel), commands with a wall-clock limit.
 
+pub mod fake_fci;
+
 use std::path::PathBuf;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};

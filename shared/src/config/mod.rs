@@ -3,12 +3,14 @@
 //! allowed range.
 
 mod error;
+mod hardware;
 mod manipulation;
 mod object;
 mod planner;
 mod sections;
 
 pub use error::ConfigError;
+pub use hardware::{BaseDriverKind, HardwareConfig};
 pub use manipulation::{ManipulationConfig, ManipulationModelKind};
 pub use object::{object_catalogue, ObjectConfig, ObjectKind, OBJECTS_TOML};
 pub use planner::{KinematicConfig, MppiParams, ParamsError, ReachConfig};
@@ -35,6 +37,8 @@ pub struct PathwiseConfig {
     pub reach: ReachConfig,
     /// The manipulation task: rollout model, phased costs.
     pub manipulation: ManipulationConfig,
+    /// The real robot behind `hwbridge`.
+    pub hardware: HardwareConfig,
 }
 
 impl PathwiseConfig {
@@ -69,6 +73,7 @@ impl PathwiseConfig {
         self.kinematic.validate(file)?;
         self.reach.validate(file)?;
         self.manipulation.validate(file)?;
+        self.hardware.validate(file)?;
         self.sim.validate(file)
     }
 

@@ -1,0 +1,340 @@
+//! The hwbridge process: the hardware clocks the loop (one cycle per arm state, 1 kHz on the
+//! Panda); each cycle publishes the state, takes the newest command, checks it
+//! ([`CommandGate`]) and sends it. The loop never waits for the tracker: a missing or late
+//! command is answered with the hold, never with an old command.
+
+use crate::command_gate::{CommandGate, GateParams};
+use crate::hardware::{
+    HardwareError, HardwareInterface, HeldBase, RoyalPandaHardware, StartError, BASE_DOF,
+};
+use pathwise_shared::clock::{monotonic_ns, ClockMode};
+use pathwise_shared::config::{BaseDriverKind, ConfigError, PathwiseConfig};
+use pathwise_shared::ipc::{self, IpcError};
+use pathwise_shared::model::{ModelError, SerialChain};
+use pathwise_shared::process::{ProcessArgs, ProcessSetup};
+use pathwise_shared::{Command, Header, RobotState, MAX_DOF};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+
+/// Command-line arguments of the hwbridge process.
+#[derive(Debug, Clone, clap::Args)]
+pub struct HwbridgeArgs {
+    /// Prefix, configuration, clock (realtime only), statistics file.
+    #[command(flatten)]
+    pub process: ProcessArgs,
+    /// Stop after this many seconds (default: until SIGINT/SIGTERM or the hardware is lost).
+    #[arg(long)]
+    pub seconds: Option<f64>,
+    /// The arm's FCI address, `host[:port]` (overrides `hardware.arm_address`).
+    #[arg(long)]
+    pub arm_address: Option<String>,
+}
+
+/// Why the bridge could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum HwbridgeError {
+    /// Bad configuration or flags (exit code 2).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The robot model does not fit (exit code 2).
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The hardware could not be brought up (exit code 1; systemd restarts the unit).
+    #[error(transparent)]
+    Start(#[from] StartError),
+    /// Shared memory, or another bridge runs.
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    /// Writing the statistics failed.
+    #[error("cannot write {0}: {1}")]
+    Stats(PathBuf, String),
+}
+
+impl HwbridgeError {
+    /// Process exit code: 2 for bad input, 1 otherwise.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Self::Config(_) | Self::Model(_) => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// What the bridge measured, written at exit.
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
+pub struct HwbridgeSummary {
+    /// The hardware driven.
+    pub hardware: String,
+    /// Hardware cycles (states published).
+    pub cycles: u64,
+    /// Seconds from the first state to the last.
+    pub seconds: f64,
+    /// Cycles in which the hold was sent instead of a command.
+    pub watchdog_cycles: u64,
+    /// Times the hold engaged after commands had come.
+    pub watchdog_stops: u64,
+    /// Values beyond a limit the bridge clamped (the tracker never sends any).
+    pub clamped_values: u64,
+    /// Base velocity commands the base could not carry out (`hardware.base = "none"`).
+    pub dropped_base_commands: u64,
+    /// Why the run ended early: the hardware failed (the process exits 1).
+    pub hardware_lost: Option<String>,
+    /// Largest |measured joint velocity| / limit.
+    pub max_measured_velocity_ratio: f64,
+    /// Largest distance beyond a position limit (rad or m).
+    pub max_position_limit_violation: f64,
+    /// Time from a state's arrival to its command going out (us): median, 99th percentile.
+    pub cycle_us_p50: f64,
+    /// See `cycle_us_p50`.
+    pub cycle_us_p99: f64,
+    /// See `cycle_us_p50`.
+    pub cycle_us_max: f64,
+    /// Longest time between two consecutive states (us): the hardware's period plus any
+    /// stall of this process (the Panda aborts after a few missed milliseconds).
+    pub max_state_gap_us: f64,
+}
+
+/// Runs the bridge until SIGINT/SIGTERM, `--seconds`, or the hardware fails.
+pub fn run(args: &HwbridgeArgs) -> Result<HwbridgeSummary, HwbridgeError> {
+    let ProcessSetup {
+        config: cfg,
+        file,
+        names,
+        ..
+    } = args.process.setup()?;
+    if args.process.clock == Some(ClockMode::Sim) {
+        return Err(ConfigError::invalid(
+            std::path::Path::new("command line"),
+            "--clock",
+            "sim",
+            "realtime (the hardware is the clock; use simbridge for simulated time)",
+        )
+        .into());
+    }
+    let desc = cfg.robot_description()?;
+    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)?;
+    let n = chain.dof();
+    let mut velocity_joint = [false; MAX_DOF];
+    for (j, name) in chain.joint_names.iter().enumerate() {
+        velocity_joint[j] = cfg.robot.velocity_joints.contains(name);
+    }
+    let gate_params = GateParams {
+        n,
+        velocity_joint,
+        limits: chain.limits.clone(),
+        timeout_ns: (cfg.hardware.command_timeout_s * 1e9) as i64,
+        hold_damping: cfg.hardware.hold_damping,
+        torque_rate_limit: cfg.hardware.torque_rate_limit,
+    };
+    // ports and buffers first: once the arm's torque control runs it needs a command every
+    // millisecond, and touching megabytes of statistics buffer takes tens of them
+    let node = ipc::node("hwbridge")?;
+    let mut lp = BridgeLoop {
+        state_pub: ipc::sole_publisher::<RobotState>(&node, &names.state())?,
+        cmd_sub: ipc::latest_subscriber::<Command>(&node, &names.command())?,
+        gate: CommandGate::new(gate_params),
+        stop: pathwise_shared::rt::termination_flag(),
+        cycle_us: pathwise_shared::rt::prefaulted_vec(1 << 20),
+        notifier: pathwise_shared::sd_notify::Notifier::from_env(),
+        limit_ns: args.seconds.map(|s| (s * 1e9) as i64),
+    };
+    let address = args
+        .arm_address
+        .clone()
+        .unwrap_or_else(|| cfg.hardware.arm_address.clone());
+    // memory locked and the core pinned before the arm runs; the FIFO priority again after
+    // connecting, which (in libfranka's manner) asks for the highest
+    let hw_cfg = &cfg.hardware;
+    pathwise_shared::rt::make_realtime(hw_cfg.rt_priority, hw_cfg.core);
+    let mut hw = connect(&cfg, &chain, &address)?;
+    if hw_cfg.rt_priority > 0 {
+        pathwise_shared::rt::set_fifo_priority(hw_cfg.rt_priority);
+    }
+    let description = hw.describe();
+    tracing::info!(
+        "hwbridge: {description}; {n} joints, command deadline {} ms (config {}, prefix '{}')",
+        cfg.hardware.command_timeout_s * 1e3,
+        file.display(),
+        args.process.prefix
+    );
+    let mut summary = HwbridgeSummary {
+        hardware: description,
+        ..HwbridgeSummary::default()
+    };
+    let outcome = lp.cycle_until_stopped(&mut hw, &chain, &mut summary);
+    hw.safe_stop();
+    summary.dropped_base_commands = hw.dropped_base_commands();
+    if let Err(e) = outcome {
+        tracing::error!(
+            "hwbridge: {e}; base stopped, arm motion ended; exiting 1 (systemd restarts the unit)"
+        );
+        summary.hardware_lost = Some(e.to_string());
+    }
+    if let Some(p) = &args.process.stats {
+        std::fs::write(
+            p,
+            serde_json::to_string_pretty(&summary).expect("serialises"),
+        )
+        .map_err(|e| HwbridgeError::Stats(p.clone(), e.to_string()))?;
+    }
+    tracing::info!(
+        "hwbridge: {} cycles in {:.2} s (p50 {:.0} us state-to-command), {} watchdog stops, {} clamped",
+        summary.cycles,
+        summary.seconds,
+        summary.cycle_us_p50,
+        summary.watchdog_stops,
+        summary.clamped_values
+    );
+    Ok(summary)
+}
+
+/// Brings up the configured hardware.
+fn connect(
+    cfg: &PathwiseConfig,
+    chain: &SerialChain,
+    address: &str,
+) -> Result<RoyalPandaHardware, HwbridgeError> {
+    let base = match cfg.hardware.base {
+        BaseDriverKind::None => {
+            let mut q = [0.0; BASE_DOF];
+            let mut k = 0;
+            for (j, name) in chain.joint_names.iter().enumerate() {
+                if cfg.robot.velocity_joints.contains(name) && k < BASE_DOF {
+                    q[k] = cfg.robot.start_q.get(j).copied().unwrap_or(0.0);
+                    k += 1;
+                }
+            }
+            Box::new(HeldBase::new(q))
+        }
+    };
+    let arm = arm_driver(address)?;
+    Ok(RoyalPandaHardware::new(
+        &chain.joint_names,
+        &cfg.robot.velocity_joints,
+        arm,
+        base,
+    )?)
+}
+
+#[cfg(feature = "franka")]
+fn arm_driver(address: &str) -> Result<Box<dyn crate::hardware::ArmDriver>, StartError> {
+    Ok(Box::new(crate::hardware::FrankaArm::connect(address)?))
+}
+
+#[cfg(not(feature = "franka"))]
+fn arm_driver(address: &str) -> Result<Box<dyn crate::hardware::ArmDriver>, StartError> {
+    Err(StartError {
+        device: "arm",
+        address: address.to_string(),
+        reason: "this hwbridge was built without the `franka` feature (no arm driver)".into(),
+    })
+}
+
+/// The loop's ports, checks and buffers, all made before the hardware starts.
+struct BridgeLoop {
+    state_pub: ipc::LatestPublisher<RobotState>,
+    cmd_sub: ipc::LatestSubscriber<Command>,
+    gate: CommandGate,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    cycle_us: Vec<f64>,
+    notifier: pathwise_shared::sd_notify::Notifier,
+    limit_ns: Option<i64>,
+}
+
+impl BridgeLoop {
+    /// The real-time loop. Returns when stopped (Ok) or when the hardware fails (Err).
+    fn cycle_until_stopped(
+        &mut self,
+        hw: &mut RoyalPandaHardware,
+        chain: &SerialChain,
+        summary: &mut HwbridgeSummary,
+    ) -> Result<(), HardwareError> {
+        let producer = ipc::new_producer_id();
+        let mut state = RobotState::default();
+        let mut cmd: Option<Command> = None;
+        let (mut velocity, mut effort) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+        let mut in_hold = false;
+        let mut first_ns = None;
+        let mut last_ns: Option<i64> = None;
+        let n = chain.dof();
+        let mut result = Ok(());
+        while !self.stop.load(Ordering::Relaxed) {
+            if let Err(e) = hw.read_state(&mut state) {
+                result = Err(e);
+                break;
+            }
+            let now = monotonic_ns();
+            let t0 = *first_ns.get_or_insert(now);
+            if let Some(prev) = last_ns.replace(now) {
+                summary.max_state_gap_us = summary.max_state_gap_us.max((now - prev) as f64 * 1e-3);
+            }
+            summary.cycles += 1;
+            state.header = Header::new(summary.cycles, producer, now);
+            state.watchdog_stop = u32::from(in_hold);
+            state.wall_ns = now;
+            let _ = self.state_pub.send_copy(state);
+            self.notifier.ready("publishing state");
+            self.notifier.watchdog();
+            track_safety(chain, &state, summary);
+            if let Some(c) = ipc::take_latest(&self.cmd_sub) {
+                cmd = Some(c);
+            }
+            let o = self
+                .gate
+                .apply(now, cmd.as_ref(), &state, &mut velocity, &mut effort);
+            summary.clamped_values += u64::from(o.clamped);
+            match o.stale {
+                Some(reason) => {
+                    summary.watchdog_cycles += 1;
+                    if !in_hold && cmd.is_some() {
+                        tracing::warn!("hwbridge: command {reason:?}; holding the robot");
+                        summary.watchdog_stops += 1;
+                    }
+                    in_hold = true;
+                }
+                None => {
+                    if in_hold && summary.watchdog_stops > 0 {
+                        tracing::info!("hwbridge: commands fresh again; hold released");
+                    }
+                    in_hold = false;
+                }
+            }
+            if let Err(e) = hw.write_command(&velocity[..n], &effort[..n]) {
+                result = Err(e);
+                break;
+            }
+            if self.cycle_us.len() < self.cycle_us.capacity() {
+                self.cycle_us.push((monotonic_ns() - now) as f64 * 1e-3);
+            }
+            summary.seconds = (now - t0) as f64 * 1e-9;
+            if self.limit_ns.is_some_and(|l| now - t0 >= l) {
+                break;
+            }
+        }
+        self.notifier.stopping();
+        let c = &mut self.cycle_us;
+        c.sort_by(f64::total_cmp);
+        let pick = |q: f64| {
+            c.get(((c.len() as f64 * q) as usize).min(c.len().saturating_sub(1)))
+                .copied()
+                .unwrap_or(0.0)
+        };
+        summary.cycle_us_p50 = pick(0.5);
+        summary.cycle_us_p99 = pick(0.99);
+        summary.cycle_us_max = pick(1.0);
+        result
+    }
+}
+
+fn track_safety(chain: &SerialChain, s: &RobotState, summary: &mut HwbridgeSummary) {
+    for (j, lim) in chain.limits.iter().enumerate() {
+        if lim.velocity > 0.0 {
+            summary.max_measured_velocity_ratio = summary
+                .max_measured_velocity_ratio
+                .max(s.qdot[j].abs() / lim.velocity);
+        }
+        let beyond = (s.q[j] - lim.upper).max(lim.lower - s.q[j]).max(0.0);
+        summary.max_position_limit_violation = summary.max_position_limit_violation.max(beyond);
+    }
+}

@@ -1,0 +1,15 @@
+//! # pathwise-hwbridge
+//!
+//! The real robot behind the same contract as simbridge: it publishes [`RobotState`] at the
+//! arm's 1 kHz and applies the tracker's [`Command`]s to the hardware, after its own checks
+//! (a command older than `hardware.command_timeout_s` is never sent; torques and velocities
+//! are clamped to the model's limits and the torque rate to `hardware.torque_rate_limit`).
+//! [`hardware`] holds the device traits and drivers; [`bridge_loop`] the process around them;
+//! [`command_gate`] the allocation-free checks between the two.
+//!
+//! [`RobotState`]: pathwise_shared::RobotState
+//! [`Command`]: pathwise_shared::Command
+
+pub mod bridge_loop;
+pub mod command_gate;
+pub mod hardware;
