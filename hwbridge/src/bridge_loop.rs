@@ -4,15 +4,14 @@
 //! command is answered with the hold, never with an old command.
 
 use crate::command_gate::{CommandGate, GateParams};
-use crate::hardware::{
-    HardwareError, HardwareInterface, HeldBase, RoyalPandaHardware, StartError, BASE_DOF,
-};
-use pathwise_shared::clock::{monotonic_ns, ClockMode};
+use crate::cycle::BridgeLoop;
+use crate::hardware::{HardwareInterface, HeldBase, RoyalPandaHardware, StartError, BASE_DOF};
+use pathwise_shared::clock::ClockMode;
 use pathwise_shared::config::{BaseDriverKind, ConfigError, PathwiseConfig};
 use pathwise_shared::ipc::{self, IpcError};
 use pathwise_shared::model::{ModelError, SerialChain};
 use pathwise_shared::process::{ProcessArgs, ProcessSetup};
-use pathwise_shared::{Command, Header, RobotState, MAX_DOF};
+use pathwise_shared::MAX_DOF;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
@@ -130,15 +129,9 @@ pub fn run(args: &HwbridgeArgs) -> Result<HwbridgeSummary, HwbridgeError> {
     // ports and buffers first: once the arm's torque control runs it needs a command every
     // millisecond, and touching megabytes of statistics buffer takes tens of them
     let node = ipc::node("hwbridge")?;
-    let mut lp = BridgeLoop {
-        state_pub: ipc::sole_publisher::<RobotState>(&node, &names.state())?,
-        cmd_sub: ipc::latest_subscriber::<Command>(&node, &names.command())?,
-        gate: CommandGate::new(gate_params),
-        stop: pathwise_shared::rt::termination_flag(),
-        cycle_us: pathwise_shared::rt::prefaulted_vec(1 << 20),
-        notifier: pathwise_shared::sd_notify::Notifier::from_env(),
-        limit_ns: args.seconds.map(|s| (s * 1e9) as i64),
-    };
+    let mut lp = BridgeLoop::open(&node, &names, CommandGate::new(gate_params))?;
+    let stop = pathwise_shared::rt::termination_flag();
+    let limit_ns = args.seconds.map(|s| (s * 1e9) as i64);
     let address = args
         .arm_address
         .clone()
@@ -162,7 +155,18 @@ pub fn run(args: &HwbridgeArgs) -> Result<HwbridgeSummary, HwbridgeError> {
         hardware: description,
         ..HwbridgeSummary::default()
     };
-    let outcome = lp.cycle_until_stopped(&mut hw, &chain, &mut summary);
+    let mut outcome = Ok(());
+    while !stop.load(Ordering::Relaxed) {
+        match lp.cycle(&mut hw, &chain, &mut summary) {
+            Ok(()) if limit_ns.is_some_and(|l| (summary.seconds * 1e9) as i64 >= l) => break,
+            Ok(()) => {}
+            Err(e) => {
+                outcome = Err(e);
+                break;
+            }
+        }
+    }
+    lp.finish(&mut summary);
     hw.safe_stop();
     summary.dropped_base_commands = hw.dropped_base_commands();
     if let Err(e) = outcome {
@@ -189,8 +193,8 @@ pub fn run(args: &HwbridgeArgs) -> Result<HwbridgeSummary, HwbridgeError> {
     Ok(summary)
 }
 
-/// Brings up the configured hardware.
-fn connect(
+/// Brings up the configured hardware: the arm's driver (franka-rs) at `address` and the base.
+pub fn connect(
     cfg: &PathwiseConfig,
     chain: &SerialChain,
     address: &str,
@@ -231,103 +235,12 @@ fn arm_driver(address: &str) -> Result<Box<dyn crate::hardware::ArmDriver>, Star
     })
 }
 
-/// The loop's ports, checks and buffers, all made before the hardware starts.
-struct BridgeLoop {
-    state_pub: ipc::LatestPublisher<RobotState>,
-    cmd_sub: ipc::LatestSubscriber<Command>,
-    gate: CommandGate,
-    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
-    cycle_us: Vec<f64>,
-    notifier: pathwise_shared::sd_notify::Notifier,
-    limit_ns: Option<i64>,
-}
-
-impl BridgeLoop {
-    /// The real-time loop. Returns when stopped (Ok) or when the hardware fails (Err).
-    fn cycle_until_stopped(
-        &mut self,
-        hw: &mut RoyalPandaHardware,
-        chain: &SerialChain,
-        summary: &mut HwbridgeSummary,
-    ) -> Result<(), HardwareError> {
-        let producer = ipc::new_producer_id();
-        let mut state = RobotState::default();
-        let mut cmd: Option<Command> = None;
-        let (mut velocity, mut effort) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
-        let mut in_hold = false;
-        let mut first_ns = None;
-        let mut last_ns: Option<i64> = None;
-        let n = chain.dof();
-        let mut result = Ok(());
-        while !self.stop.load(Ordering::Relaxed) {
-            if let Err(e) = hw.read_state(&mut state) {
-                result = Err(e);
-                break;
-            }
-            let now = monotonic_ns();
-            let t0 = *first_ns.get_or_insert(now);
-            if let Some(prev) = last_ns.replace(now) {
-                summary.max_state_gap_us = summary.max_state_gap_us.max((now - prev) as f64 * 1e-3);
-            }
-            summary.cycles += 1;
-            state.header = Header::new(summary.cycles, producer, now);
-            state.watchdog_stop = u32::from(in_hold);
-            state.wall_ns = now;
-            let _ = self.state_pub.send_copy(state);
-            self.notifier.ready("publishing state");
-            self.notifier.watchdog();
-            track_safety(chain, &state, summary);
-            if let Some(c) = ipc::take_latest(&self.cmd_sub) {
-                cmd = Some(c);
-            }
-            let o = self
-                .gate
-                .apply(now, cmd.as_ref(), &state, &mut velocity, &mut effort);
-            summary.clamped_values += u64::from(o.clamped);
-            match o.stale {
-                Some(reason) => {
-                    summary.watchdog_cycles += 1;
-                    if !in_hold && cmd.is_some() {
-                        tracing::warn!("hwbridge: command {reason:?}; holding the robot");
-                        summary.watchdog_stops += 1;
-                    }
-                    in_hold = true;
-                }
-                None => {
-                    if in_hold && summary.watchdog_stops > 0 {
-                        tracing::info!("hwbridge: commands fresh again; hold released");
-                    }
-                    in_hold = false;
-                }
-            }
-            if let Err(e) = hw.write_command(&velocity[..n], &effort[..n]) {
-                result = Err(e);
-                break;
-            }
-            if self.cycle_us.len() < self.cycle_us.capacity() {
-                self.cycle_us.push((monotonic_ns() - now) as f64 * 1e-3);
-            }
-            summary.seconds = (now - t0) as f64 * 1e-9;
-            if self.limit_ns.is_some_and(|l| now - t0 >= l) {
-                break;
-            }
-        }
-        self.notifier.stopping();
-        let c = &mut self.cycle_us;
-        c.sort_by(f64::total_cmp);
-        let pick = |q: f64| {
-            c.get(((c.len() as f64 * q) as usize).min(c.len().saturating_sub(1)))
-                .copied()
-                .unwrap_or(0.0)
-        };
-        summary.cycle_us_p50 = pick(0.5);
-        summary.cycle_us_p99 = pick(0.99);
-        summary.cycle_us_max = pick(1.0);
-        result
-    }
-}
-
-fn track_safety(chain: &SerialChain, s: &RobotState, summary: &mut HwbridgeSummary) {
+/// Raises the summary's largest measured velocity ratio and position-limit violation.
+pub(crate) fn track_safety(
+    chain: &SerialChain,
+    s: &pathwise_shared::RobotState,
+    summary: &mut HwbridgeSummary,
+) {
     for (j, lim) in chain.limits.iter().enumerate() {
         if lim.velocity > 0.0 {
             summary.max_measured_velocity_ratio = summary

@@ -5,11 +5,13 @@
 //! (a command older than `hardware.command_timeout_s` is never sent; torques and velocities
 //! are clamped to the model's limits and the torque rate to `hardware.torque_rate_limit`).
 //! [`hardware`] holds the device traits and drivers; [`bridge_loop`] the process around them;
-//! [`command_gate`] the allocation-free checks between the two.
+//! [`cycle`] one cycle of it; [`command_gate`] the allocation-free checks between the loop
+//! and the hardware.
 //!
 //! [`RobotState`]: pathwise_shared::RobotState
 //! [`Command`]: pathwise_shared::Command
 
 pub mod bridge_loop;
 pub mod command_gate;
+pub mod cycle;
 pub mod hardware;
