@@ -211,6 +211,7 @@ pub fn connect(
             }
             Box::new(HeldBase::new(q))
         }
+        BaseDriverKind::Ros2 => base_ros2(cfg)?,
     };
     let arm = arm_driver(address)?;
     Ok(RoyalPandaHardware::new(
@@ -219,6 +220,22 @@ pub fn connect(
         arm,
         base,
     )?)
+}
+
+#[cfg(feature = "ros2")]
+fn base_ros2(cfg: &PathwiseConfig) -> Result<Box<dyn crate::hardware::BaseDriver>, StartError> {
+    Ok(Box::new(crate::hardware::Ros2Base::start(&cfg.hardware)?))
+}
+
+#[cfg(not(feature = "ros2"))]
+fn base_ros2(cfg: &PathwiseConfig) -> Result<Box<dyn crate::hardware::BaseDriver>, StartError> {
+    Err(StartError {
+        device: "base",
+        address: cfg.hardware.base_cmd_vel_topic.clone(),
+        reason: "hardware.base = \"ros2\" needs hwbridge built with the `ros2` feature \
+                 (cargo build --release --features pathwise-hwbridge/ros2)"
+            .into(),
+    })
 }
 
 #[cfg(feature = "franka")]

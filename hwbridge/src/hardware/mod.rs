@@ -3,6 +3,10 @@
 #[cfg(feature = "franka")]
 mod franka_arm;
 mod interface;
+#[cfg(feature = "ros2")]
+mod ros2_base;
+#[cfg(feature = "ros2")]
+pub mod ros2_msgs;
 mod royal_panda;
 
 #[cfg(feature = "franka")]
@@ -10,4 +14,6 @@ pub use franka_arm::FrankaArm;
 pub use interface::{
     ArmDriver, ArmError, ArmReading, BaseDriver, BaseError, HeldBase, ARM_DOF, BASE_DOF,
 };
+#[cfg(feature = "ros2")]
+pub use ros2_base::{Ros2Base, COMMAND_HOLD_NS};
 pub use royal_panda::{HardwareError, HardwareInterface, RoyalPandaHardware, StartError};

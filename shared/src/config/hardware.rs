@@ -13,6 +13,10 @@ pub enum BaseDriverKind {
     /// whose driver is not built in).
     #[default]
     None,
+    /// ROS 2 (the Ridgeback's driver): `geometry_msgs/TwistStamped` on `base_cmd_vel_topic`,
+    /// `nav_msgs/Odometry` from `base_odom_topic`, optionally the pose from motion capture
+    /// (`base_mocap_topic`). Needs hwbridge built with the `ros2` feature.
+    Ros2,
 }
 
 /// `[hardware]`: addresses, timeouts and the safe-stop behaviour of `hwbridge`.
@@ -32,6 +36,20 @@ pub struct HardwareConfig {
     pub torque_rate_limit: f64,
     /// The base's driver. Default `"none"`.
     pub base: BaseDriverKind,
+    /// ROS 2 topic of the base's velocity command. Default `"/cmd_vel"`.
+    pub base_cmd_vel_topic: String,
+    /// ROS 2 topic of the base's odometry. Default `"/platform/odom/filtered"` (Clearpath).
+    pub base_odom_topic: String,
+    /// ROS 2 topic of the base's pose from motion capture (`geometry_msgs/PoseStamped`); when
+    /// set, the base joints' positions come from it (the world is the capture's frame),
+    /// otherwise from odometry (the world is the odometry frame). Default none.
+    pub base_mocap_topic: Option<String>,
+    /// Rate of the base's velocity commands (Hz). Default 50 (the Ridgeback's controller).
+    pub base_rate_hz: f64,
+    /// Odometry older than this is a lost base (s): the bridge stops. Default 0.5.
+    pub base_odom_timeout_s: f64,
+    /// How long hwbridge waits for the base's first odometry at start (s). Default 5.
+    pub base_start_timeout_s: f64,
     /// SCHED_FIFO priority of the bridge's loop; 0 keeps SCHED_OTHER. Default 90 (above the
     /// tracker's 80: the arm aborts on missed cycles, the tracker only loses one tick).
     pub rt_priority: i32,
@@ -47,6 +65,12 @@ impl Default for HardwareConfig {
             hold_damping: 10.0,
             torque_rate_limit: 1.0,
             base: BaseDriverKind::None,
+            base_cmd_vel_topic: "/cmd_vel".into(),
+            base_odom_topic: "/platform/odom/filtered".into(),
+            base_mocap_topic: None,
+            base_rate_hz: 50.0,
+            base_odom_timeout_s: 0.5,
+            base_start_timeout_s: 5.0,
             rt_priority: 90,
             core: Some(0),
         }
@@ -71,6 +95,46 @@ impl HardwareConfig {
             0.1,
         )?;
         check_range(file, "hardware.hold_damping", self.hold_damping, 0.0, 100.0)?;
+        check_range(
+            file,
+            "hardware.base_rate_hz",
+            self.base_rate_hz,
+            1.0,
+            1000.0,
+        )?;
+        check_range(
+            file,
+            "hardware.base_odom_timeout_s",
+            self.base_odom_timeout_s,
+            0.01,
+            10.0,
+        )?;
+        check_range(
+            file,
+            "hardware.base_start_timeout_s",
+            self.base_start_timeout_s,
+            0.1,
+            600.0,
+        )?;
+        let topics = [
+            (
+                "hardware.base_cmd_vel_topic",
+                Some(&self.base_cmd_vel_topic),
+            ),
+            ("hardware.base_odom_topic", Some(&self.base_odom_topic)),
+            ("hardware.base_mocap_topic", self.base_mocap_topic.as_ref()),
+        ];
+        for (key, topic) in topics {
+            if let Some(t) = topic.filter(|t| !is_ros_topic(t)) {
+                return Err(ConfigError::invalid(
+                    file,
+                    key,
+                    t,
+                    "an absolute ROS 2 topic name: '/' then letters, digits, '_' and '/', \
+                     no '//', not ending in '/'",
+                ));
+            }
+        }
         if !(0..=99).contains(&self.rt_priority) {
             return Err(ConfigError::invalid(
                 file,
@@ -87,4 +151,18 @@ impl HardwareConfig {
             1.0,
         )
     }
+}
+
+/// An absolute ROS 2 topic name (`/a/b_c`): what ros2-client accepts without a namespace.
+fn is_ros_topic(t: &str) -> bool {
+    t.len() > 1
+        && t.starts_with('/')
+        && !t.ends_with('/')
+        && !t.contains("//")
+        && !t.contains("__")
+        && t.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '/')
+        && t.split('/')
+            .skip(1)
+            .all(|p| !p.starts_with(|c: char| c.is_ascii_digit()))
 }
