@@ -83,6 +83,11 @@ pub struct SimReachArgs {
     /// targets around the robot.
     #[arg(long)]
     pub targets: Option<PathBuf>,
+    /// Drive the real robot's bridge (hwbridge) against the arm at this FCI address,
+    /// `host:port`, instead of simbridge (realtime clock; its `--config` must command the arm
+    /// by torque, as hwbridge drives the Panda).
+    #[arg(long)]
+    pub hwbridge: Option<String>,
     /// Flags every `sim` command takes.
     #[command(flatten)]
     pub common: crate::cli::SimCommon,
@@ -248,6 +253,7 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
     };
     let cfg = PathwiseConfig::load(Some(&config_file)).map_err(|e| e.to_string())?;
     opts.config = Some(config_file);
+    opts.hardware_arm = args.hwbridge.clone();
     let PlannerTask {
         node,
         task_pub,

@@ -2,7 +2,8 @@
 //! takes `geometry_msgs/TwistStamped` velocity commands in the base frame, follows them with
 //! a first-order lag, stops on its own after the driver's `cmd_vel` timeout (0.5 s), and
 //! publishes `nav_msgs/Odometry` (pose in the odometry frame, twist in the base frame) at
-//! 50 Hz. Optionally it publishes the same pose as motion capture would (`PoseStamped`).
+//! 50 Hz, in an odometry frame that starts where the base starts (as wheel odometry does).
+//! Optionally it publishes the pose in the world as motion capture would (`PoseStamped`).
 
 use pathwise_hwbridge::hardware::ros2_msgs::{
     Odometry, Pose, PoseStamped, Quaternion, Twist, TwistStamped, Vector3,
@@ -49,8 +50,13 @@ fn name(t: &str) -> Name {
 }
 
 impl FakeRidgeback {
-    /// Serves `cmd_vel` and `odom` (and `mocap` poses if given) from pose `start`.
+    /// Serves `cmd_vel` and `odom` (and `mocap` poses if given) from the world pose `start`
+    /// (heading 0: the odometry frame is the start pose shifted).
     pub fn start(cmd_vel: &str, odom: &str, mocap: Option<&str>, start: [f64; 3]) -> Self {
+        assert_eq!(
+            start[2], 0.0,
+            "the fake's odometry frame is its start pose, unrotated"
+        );
         let report = Arc::new(Mutex::new(FakeBaseReport::default()));
         let stop = Arc::new(AtomicBool::new(false));
         let unplugged = Arc::new(AtomicBool::new(false));
@@ -147,10 +153,18 @@ impl FakeRidgeback {
                     let mut o = Odometry::default();
                     o.header.frame_id = "odom".into();
                     o.child_frame_id = "base_link".into();
-                    o.pose.pose = Pose {
+                    let world_pose = Pose {
                         position: Vector3 {
                             x: pose[0],
                             y: pose[1],
+                            z: 0.0,
+                        },
+                        orientation: Quaternion::from_yaw(pose[2]),
+                    };
+                    o.pose.pose = Pose {
+                        position: Vector3 {
+                            x: pose[0] - start[0],
+                            y: pose[1] - start[1],
                             z: 0.0,
                         },
                         orientation: Quaternion::from_yaw(pose[2]),
@@ -168,9 +182,11 @@ impl FakeRidgeback {
                         },
                     };
                     if let Some(p) = &mocap_pub {
+                        let mut header = o.header.clone();
+                        header.frame_id = "world".into();
                         let _ = p.publish(PoseStamped {
-                            header: o.header.clone(),
-                            pose: o.pose.pose,
+                            header,
+                            pose: world_pose,
                         });
                     }
                     if odom_pub.publish(o).is_ok() {

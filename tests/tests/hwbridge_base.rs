@@ -109,3 +109,117 @@ fn a_lost_base_driver_stops_the_bridge_which_exits_for_a_restart() {
     assert!(arm.report().stop_moves >= 1);
     assert!(f(&r, "lowlevel.safe_stops") >= 1.0, "{}", r["lowlevel"]);
 }
+
+/// The reaching task's configuration (`config/kinematic.toml`) for the real robot: the arm
+/// commanded by torque (hwbridge drives the Panda), the base over ROS 2 on `cmd`/`odom`.
+fn reach_config(env: &TestEnv, cmd: &str, odom: &str, mocap: Option<&str>) -> std::path::PathBuf {
+    let kinematic = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../config/kinematic.toml"
+    ))
+    .unwrap();
+    // keep every section but [robot] and [tracker] (velocity-commanded arm, no PI gains)
+    let kept: Vec<&str> = kinematic
+        .split("\n[")
+        .filter(|s| !s.starts_with("robot]") && !s.starts_with("tracker]"))
+        .collect();
+    let text = format!(
+        "[robot]\nvelocity_joints = [\"base_x\", \"base_y\", \"base_yaw\"]\n\n[{}\n\n\
+         [hardware]\nbase = \"ros2\"\nbase_cmd_vel_topic = \"{cmd}\"\nbase_odom_topic = \"{odom}\"\n{}",
+        kept[1..].join("\n["),
+        mocap
+            .map(|m| format!("base_mocap_topic = \"{m}\"\n"))
+            .unwrap_or_default()
+    );
+    let cfg = env.path("reach-hw.toml");
+    std::fs::write(&cfg, text).unwrap();
+    cfg
+}
+
+/// Runs `sim reach` through hwbridge against the fakes with `targets`; returns the report.
+fn reach(env: &TestEnv, arm: &FakeFci, cfg: &std::path::Path, targets: &str) -> serde_json::Value {
+    let file = env.path("targets.toml");
+    std::fs::write(&file, targets).unwrap();
+    let address = arm.address();
+    let (out, r) = env.sim(
+        &[
+            "reach",
+            "--clock",
+            "realtime",
+            "--hwbridge",
+            &address,
+            "--config",
+            cfg.to_str().unwrap(),
+            "--targets",
+            file.to_str().unwrap(),
+            "--seconds",
+            "60",
+            "--target-timeout",
+            "25",
+        ],
+        120,
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(r["command"], "sim reach", "{stderr}");
+    let a = arm.report();
+    assert_eq!(a.reflex, None, "{}", r["hwbridge"]);
+    assert!(a.protocol_errors.is_empty(), "{:?}", a.protocol_errors);
+    assert!(a.max_torque_ratio <= 1.0 && a.max_velocity_ratio <= 1.0);
+    r
+}
+
+#[test]
+fn with_motion_capture_the_base_is_where_the_capture_sees_it_not_where_odometry_began() {
+    let env = test_env!("hw-mocap");
+    let ns = format!("/pwtest{}mocap", std::process::id());
+    let (cmd, odom, mocap) = (
+        format!("{ns}/cmd_vel"),
+        format!("{ns}/odom"),
+        format!("{ns}/pose"),
+    );
+    let cfg = reach_config(&env, &cmd, &odom, Some(&mocap));
+    // the base really stands 0.8 m behind the origin; its odometry starts at zero there
+    let base = FakeRidgeback::start(&cmd, &odom, Some(&mocap), [-0.8, 0.0, 0.0]);
+    let arm = FakeFci::start_with(READY, 250);
+    let target = [1.2, 0.0, 0.6];
+    let r = reach(
+        &env,
+        &arm,
+        &cfg,
+        &format!("[[target]]\nposition = {target:?}\nrpy = [3.14159, 0.0, 0.0]\n"),
+    );
+    assert_eq!(f(&r, "task.reached"), 1.0, "{}", r["task"]);
+    // ground truth from the fake: the base drove to the arm's reach of the target (the
+    // planner stands about 1.0 m off it, measured); trusting odometry it would have stopped
+    // short: 1.58 m off, measured with the capture left out of the configuration
+    let p = base.report().history.last().unwrap().0;
+    let d = (target[0] - p[0]).hypot(target[1] - p[1]);
+    assert!(d < 1.4, "base at {p:?}, {d:.2} m from the target");
+}
+
+#[test]
+fn the_planner_reaches_two_targets_through_hwbridge_with_the_fake_robot() {
+    let env = test_env!("hw-reach");
+    let ns = format!("/pwtest{}reach", std::process::id());
+    let (cmd, odom) = (format!("{ns}/cmd_vel"), format!("{ns}/odom"));
+    let cfg = reach_config(&env, &cmd, &odom, None);
+    let base = FakeRidgeback::start(&cmd, &odom, None, [0.0; 3]);
+    let arm = FakeFci::start_with(READY, 250);
+    // in front of the robot, then ahead of it (the base has to drive there)
+    let r = reach(
+        &env,
+        &arm,
+        &cfg,
+        "[[target]]\nposition = [0.75, 0.20, 0.55]\nrpy = [3.14159, 0.0, 0.0]\n\n\
+         [[target]]\nposition = [1.60, 0.60, 0.80]\nrpy = [3.14159, 0.0, 0.5]\n",
+    );
+    // both targets reached: the second one only with the base driven over ROS 2
+    assert_eq!(f(&r, "task.reached"), 2.0, "{}", r["task"]);
+    let (x, y, _) = {
+        let h = base.report().history;
+        let p = h.last().unwrap().0;
+        (p[0], p[1], p[2])
+    };
+    assert!(x.hypot(y) > 0.2, "the base moved {x:.2}, {y:.2}");
+    assert_eq!(r["success"], true, "{}", r["task"]);
+}
