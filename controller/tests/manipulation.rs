@@ -4,8 +4,8 @@
 
 use pathwise_controller::kinematic::KinematicManipulator;
 use pathwise_controller::manipulation::{
-    in_contact_configuration, ManipulationCost, ManipulationState, Phase, RapierManipulation,
-    ReducedManipulation,
+    in_contact_configuration, ManipulationCost, ManipulationState, ObjectModel, Phase,
+    RapierManipulation, ReducedManipulation,
 };
 use pathwise_controller::model::{Cost, Dynamics};
 use pathwise_controller::process::ManipulationProblem;
@@ -208,4 +208,20 @@ fn the_hook_may_point_either_way_along_the_bar() {
         quarter.r[row * 3 + 1] = -g.r[row * 3];
     }
     assert!(cost.tracking_cost(0.3, &quarter) > 1.0);
+}
+
+#[test]
+fn the_handle_position_motion_capture_inverts_is_where_the_object_model_puts_it() {
+    for c in object_catalogue(None).unwrap() {
+        let m = ObjectModel::from(&c);
+        let h0 = c.handle_at(0.0);
+        for i in 0..=10 {
+            let q = c.limits[1] * i as f64 / 10.0;
+            let model = m.motion(q).apply(&h0);
+            let config = c.handle_at(q);
+            for k in 0..3 {
+                assert!((model[k] - config[k]).abs() < 1e-9, "{} at {q}", c.name);
+            }
+        }
+    }
 }

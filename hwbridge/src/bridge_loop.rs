@@ -79,6 +79,11 @@ pub struct HwbridgeSummary {
     pub dropped_base_commands: u64,
     /// Why the run ended early: the hardware failed (the process exits 1).
     pub hardware_lost: Option<String>,
+    /// States published with an object configuration older than 100 ms (motion capture lost
+    /// the handle); the last value was sent.
+    pub stale_object_states: u64,
+    /// The object's configuration in the last state (0 without motion capture).
+    pub object_final: f64,
     /// Largest |measured joint velocity| / limit.
     pub max_measured_velocity_ratio: f64,
     /// Largest distance beyond a position limit (rad or m).
@@ -169,6 +174,7 @@ pub fn run(args: &HwbridgeArgs) -> Result<HwbridgeSummary, HwbridgeError> {
     lp.finish(&mut summary);
     hw.safe_stop();
     summary.dropped_base_commands = hw.dropped_base_commands();
+    summary.stale_object_states = hw.stale_object_states();
     if let Err(e) = outcome {
         tracing::error!(
             "hwbridge: {e}; base stopped, arm motion ended; exiting 1 (systemd restarts the unit)"
@@ -214,17 +220,40 @@ pub fn connect(
         BaseDriverKind::Ros2 => base_ros2(cfg)?,
     };
     let arm = arm_driver(address)?;
-    Ok(RoyalPandaHardware::new(
-        &chain.joint_names,
-        &cfg.robot.velocity_joints,
-        arm,
-        base,
-    )?)
+    let hw = RoyalPandaHardware::new(&chain.joint_names, &cfg.robot.velocity_joints, arm, base)?;
+    Ok(match &cfg.hardware.object_mocap_topic {
+        Some(topic) => hw.with_object(object_mocap(cfg, topic)?),
+        None => hw,
+    })
 }
 
 #[cfg(feature = "ros2")]
 fn base_ros2(cfg: &PathwiseConfig) -> Result<Box<dyn crate::hardware::BaseDriver>, StartError> {
     Ok(Box::new(crate::hardware::Ros2Base::start(&cfg.hardware)?))
+}
+
+#[cfg(feature = "ros2")]
+fn object_mocap(
+    cfg: &PathwiseConfig,
+    topic: &str,
+) -> Result<Box<dyn crate::hardware::ObjectSource>, StartError> {
+    Ok(Box::new(crate::hardware::Ros2Object::start(
+        topic,
+        &cfg.sim.object,
+        cfg.hardware.base_start_timeout_s,
+    )?))
+}
+
+#[cfg(not(feature = "ros2"))]
+fn object_mocap(
+    _cfg: &PathwiseConfig,
+    topic: &str,
+) -> Result<Box<dyn crate::hardware::ObjectSource>, StartError> {
+    Err(StartError {
+        device: "object motion capture",
+        address: topic.to_string(),
+        reason: "needs hwbridge built with the `ros2` feature".into(),
+    })
 }
 
 #[cfg(not(feature = "ros2"))]

@@ -75,6 +75,7 @@ impl BridgeLoop {
         self.notifier.ready("publishing state");
         self.notifier.watchdog();
         track_safety(chain, &self.state, summary);
+        summary.object_final = self.state.object_q[0];
         if let Some(c) = ipc::take_latest(&self.cmd_sub) {
             self.cmd = Some(c);
         }

@@ -2,6 +2,7 @@
 //! test (so tests run in parallel), commands with a wall-clock limit.
 
 pub mod fake_fci;
+pub mod fake_mocap;
 pub mod fake_ridgeback;
 
 use std::path::PathBuf;

@@ -223,3 +223,49 @@ fn the_planner_reaches_two_targets_through_hwbridge_with_the_fake_robot() {
     assert!(x.hypot(y) > 0.2, "the base moved {x:.2}, {y:.2}");
     assert_eq!(r["success"], true, "{}", r["task"]);
 }
+
+#[test]
+fn the_door_angle_comes_from_motion_capture_of_its_handle() {
+    let env = test_env!("hw-door-mocap");
+    let topic = format!("/pwtest{}door/handle/pose", std::process::id());
+    let cfg = env.path("door.toml");
+    std::fs::write(
+        &cfg,
+        format!("[hardware]\nobject_mocap_topic = \"{topic}\"\n"),
+    )
+    .unwrap();
+    // the default object (the door): opened to 0.6 rad over 1 s, then held there
+    let _mocap = pathwise_tests::fake_mocap::FakeMocap::start(
+        &topic,
+        pathwise_shared::config::ObjectConfig::default(),
+        |t| 0.6 * t.min(1.0),
+    );
+    let arm = FakeFci::start_with(READY, 250);
+    let address = arm.address();
+    let (out, r) = env.sim(
+        &[
+            "track",
+            "--clock",
+            "realtime",
+            "--seconds",
+            "3",
+            "--hwbridge",
+            &address,
+            "--config",
+            cfg.to_str().unwrap(),
+            "--joints",
+            "3,4,5,6,7,8,9",
+        ],
+        60,
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(r["command"], "sim track", "{stderr}");
+    let door = f(&r, "hwbridge.object_final");
+    assert!((door - 0.6).abs() < 1e-6, "door at {door} rad");
+    assert!(
+        f(&r, "hwbridge.stale_object_states") < 100.0,
+        "{}",
+        r["hwbridge"]
+    );
+    assert_eq!(r["success"], true, "{}", r["hwbridge"]);
+}

@@ -76,6 +76,15 @@ pub trait BaseDriver {
     fn describe(&self) -> String;
 }
 
+/// Where the articulated object is (motion capture). Returns at once.
+pub trait ObjectSource {
+    /// The newest configuration and velocity; returns when they were measured (monotonic
+    /// ns, 0 before the first measurement), so the caller can tell a stale one.
+    fn read(&mut self, q: &mut f64, qd: &mut f64) -> i64;
+    /// What this source is, for logs.
+    fn describe(&self) -> String;
+}
+
 /// The base of `hardware.base = "none"`: it stays where `robot.start_q` puts it. Non-zero
 /// velocity commands are dropped and counted, so a plan that needs the base shows up in the
 /// report rather than silently.

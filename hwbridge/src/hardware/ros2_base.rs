@@ -8,11 +8,10 @@
 //! loop's commands stop coming for [`COMMAND_HOLD_NS`], and when the driver is dropped.
 
 use super::ros2_msgs::{Header, Odometry, PoseStamped, Time, Twist, TwistStamped, Vector3};
+use super::ros2_node::{node, topic};
 use super::{BaseDriver, BaseError, StartError, BASE_DOF};
 use pathwise_shared::clock::monotonic_ns;
 use pathwise_shared::config::HardwareConfig;
-use ros2_client::qos::Reliability;
-use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
 use std::sync::atomic::{fence, AtomicBool, AtomicI64, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
@@ -188,33 +187,15 @@ fn rotate(v: [f64; 2], yaw: f64) -> [f64; 2] {
 
 fn run_node(topics: &Topics, s: &Shared, ready: &std::sync::mpsc::Sender<Result<(), String>>) {
     let setup = || -> Result<_, String> {
-        let ctx = Context::new().map_err(|e| format!("DDS: {e:?}"))?;
-        let mut node = ctx
-            .new_node(
-                NodeName::new("/", "pathwise_hwbridge").map_err(|e| format!("{e:?}"))?,
-                NodeOptions::new(),
-            )
-            .map_err(|e| format!("ROS 2 node: {e:?}"))?;
-        let name = |t: &str| {
-            let (ns, base) = t.rsplit_once('/').unwrap_or(("", t));
-            Name::new(if ns.is_empty() { "/" } else { ns }, base)
-                .map_err(|e| format!("topic {t}: {e:?}"))
-        };
-        let reliable = QosProfile::publisher_default();
-        // best effort reads both reliable and best-effort writers (vrpn_mocap is the latter)
-        let any = QosProfile::publisher_default().reliability(Reliability::BestEffort);
-        let topic = |node: &mut ros2_client::Node, t: &str, pkg, ty, qos: &QosProfile| {
-            node.create_topic(&name(t)?, MessageTypeName::new(pkg, ty), qos)
-                .map_err(|e| format!("topic {t}: {e:?}"))
-        };
+        let (ctx, mut node) = node("pathwise_hwbridge_base")?;
         let cmd_topic = topic(
             &mut node,
             &topics.cmd_vel,
             "geometry_msgs",
             "TwistStamped",
-            &reliable,
+            true,
         )?;
-        let odom_topic = topic(&mut node, &topics.odom, "nav_msgs", "Odometry", &any)?;
+        let odom_topic = topic(&mut node, &topics.odom, "nav_msgs", "Odometry", false)?;
         let cmd_pub = node
             .create_publisher::<TwistStamped>(&cmd_topic, None)
             .map_err(|e| format!("{e:?}"))?;
@@ -223,7 +204,7 @@ fn run_node(topics: &Topics, s: &Shared, ready: &std::sync::mpsc::Sender<Result<
             .map_err(|e| format!("{e:?}"))?;
         let mocap_sub = match &topics.mocap {
             Some(m) => {
-                let t = topic(&mut node, m, "geometry_msgs", "PoseStamped", &any)?;
+                let t = topic(&mut node, m, "geometry_msgs", "PoseStamped", false)?;
                 Some(
                     node.create_subscription::<PoseStamped>(&t, None)
                         .map_err(|e| format!("{e:?}"))?,
@@ -268,7 +249,7 @@ fn run_node(topics: &Topics, s: &Shared, ready: &std::sync::mpsc::Sender<Result<
                     m.pose.orientation.yaw(),
                 ),
                 (Some(_), None) => {
-                    continue_after(topics.period);
+                    std::thread::sleep(topics.period);
                     continue;
                 }
             };
@@ -320,12 +301,8 @@ fn run_node(topics: &Topics, s: &Shared, ready: &std::sync::mpsc::Sender<Result<
         if stopping {
             break;
         }
-        continue_after(topics.period);
+        std::thread::sleep(topics.period);
     }
-}
-
-fn continue_after(period: Duration) {
-    std::thread::sleep(period);
 }
 
 /// ROS time: the system clock, as `ros2 topic echo` on the robot shows it.

@@ -1,7 +1,9 @@
 //! The RoyalPanda as one piece of hardware: a Panda arm and a holonomic base, mapped onto the
 //! model's joint order.
 
-use super::{ArmDriver, ArmError, ArmReading, BaseDriver, BaseError, ARM_DOF, BASE_DOF};
+use super::{
+    ArmDriver, ArmError, ArmReading, BaseDriver, BaseError, ObjectSource, ARM_DOF, BASE_DOF,
+};
 use pathwise_shared::{RobotState, MAX_DOF};
 
 /// What the bridge loop drives: read the state, write a command, stop safely.
@@ -18,7 +20,15 @@ pub trait HardwareInterface {
     fn safe_stop(&mut self);
     /// Base velocity commands that could not be carried out.
     fn dropped_base_commands(&self) -> u64;
+    /// States whose object configuration was older than [`OBJECT_STALE_NS`] (its last
+    /// value was published).
+    fn stale_object_states(&self) -> u64 {
+        0
+    }
 }
+
+/// An object measurement older than this (ns) counts as stale.
+pub const OBJECT_STALE_NS: i64 = 100_000_000;
 
 /// Why a hardware cycle failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
@@ -52,6 +62,8 @@ pub struct RoyalPandaHardware {
     n: usize,
     reading: ArmReading,
     stopped: bool,
+    object: Option<Box<dyn ObjectSource>>,
+    stale_object: u64,
 }
 
 impl RoyalPandaHardware {
@@ -90,13 +102,26 @@ impl RoyalPandaHardware {
             base,
             reading: ArmReading::default(),
             stopped: false,
+            object: None,
+            stale_object: 0,
         })
+    }
+
+    /// Adds the object's configuration (motion capture) to every state.
+    pub fn with_object(mut self, object: Box<dyn ObjectSource>) -> Self {
+        self.object = Some(object);
+        self
     }
 
     /// The arm's description and the base's, for logs.
     pub fn describe(&self) -> String {
+        let object = self
+            .object
+            .as_ref()
+            .map(|o| format!("; {}", o.describe()))
+            .unwrap_or_default();
         format!(
-            "arm: {}; base: {}",
+            "arm: {}; base: {}{object}",
             self.arm.describe(),
             self.base.describe()
         )
@@ -122,6 +147,12 @@ impl HardwareInterface for RoyalPandaHardware {
             state.q[j] = q[k];
             state.qdot[j] = qd[k];
             state.effort[j] = 0.0;
+        }
+        if let Some(o) = self.object.as_mut() {
+            let at = o.read(&mut state.object_q[0], &mut state.object_qdot[0]);
+            if pathwise_shared::clock::monotonic_ns() - at > OBJECT_STALE_NS {
+                self.stale_object += 1;
+            }
         }
         Ok(())
     }
@@ -153,5 +184,9 @@ impl HardwareInterface for RoyalPandaHardware {
 
     fn dropped_base_commands(&self) -> u64 {
         self.base.dropped_commands()
+    }
+
+    fn stale_object_states(&self) -> u64 {
+        self.stale_object
     }
 }

@@ -44,6 +44,11 @@ pub struct HardwareConfig {
     /// set, the base joints' positions come from it (the world is the capture's frame),
     /// otherwise from odometry (the world is the odometry frame). Default none.
     pub base_mocap_topic: Option<String>,
+    /// ROS 2 topic of the object's handle pose from motion capture (`geometry_msgs/PoseStamped`,
+    /// the capture's frame being the world); the object's configuration is the one that puts
+    /// `sim.object`'s handle there, its velocity the filtered difference. Default none (the
+    /// state's object fields stay zero). Needs the `ros2` feature.
+    pub object_mocap_topic: Option<String>,
     /// Rate of the base's velocity commands (Hz). Default 50 (the Ridgeback's controller).
     pub base_rate_hz: f64,
     /// Odometry older than this is a lost base (s): the bridge stops. Default 0.5.
@@ -68,6 +73,7 @@ impl Default for HardwareConfig {
             base_cmd_vel_topic: "/cmd_vel".into(),
             base_odom_topic: "/platform/odom/filtered".into(),
             base_mocap_topic: None,
+            object_mocap_topic: None,
             base_rate_hz: 50.0,
             base_odom_timeout_s: 0.5,
             base_start_timeout_s: 5.0,
@@ -123,6 +129,10 @@ impl HardwareConfig {
             ),
             ("hardware.base_odom_topic", Some(&self.base_odom_topic)),
             ("hardware.base_mocap_topic", self.base_mocap_topic.as_ref()),
+            (
+                "hardware.object_mocap_topic",
+                self.object_mocap_topic.as_ref(),
+            ),
         ];
         for (key, topic) in topics {
             if let Some(t) = topic.filter(|t| !is_ros_topic(t)) {

@@ -94,6 +94,43 @@ impl ObjectConfig {
         unit(self.joint_axis)
     }
 
+    /// The handle centre in the world at configuration `q`.
+    pub fn handle_at(&self, q: f64) -> [f64; 3] {
+        let (a, r, o) = (self.axis(), self.handle_offset, self.joint_position);
+        let moved = match self.kind {
+            ObjectKind::Prismatic => [r[0] + a[0] * q, r[1] + a[1] * q, r[2] + a[2] * q],
+            // Rodrigues: r cos q + (a x r) sin q + a (a . r)(1 - cos q)
+            ObjectKind::Revolute => {
+                let (s, c) = q.sin_cos();
+                let d = dot(a, r);
+                let x = cross(a, r);
+                [0, 1, 2].map(|i| r[i] * c + x[i] * s + a[i] * d * (1.0 - c))
+            }
+        };
+        [o[0] + moved[0], o[1] + moved[1], o[2] + moved[2]]
+    }
+
+    /// The configuration that puts the handle centre at `p` (a motion-capture measurement of
+    /// the handle): the angle about the hinge between the handle at zero and at `p`, or the
+    /// displacement along the slide. The inverse of [`Self::handle_at`] for any `p` on the
+    /// handle's path.
+    pub fn configuration_from_handle(&self, p: [f64; 3]) -> f64 {
+        let (a, r, o) = (self.axis(), self.handle_offset, self.joint_position);
+        let m = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+        match self.kind {
+            ObjectKind::Prismatic => dot(a, [m[0] - r[0], m[1] - r[1], m[2] - r[2]]),
+            ObjectKind::Revolute => {
+                // both radii projected into the plane of rotation
+                let flat = |v: [f64; 3]| {
+                    let d = dot(a, v);
+                    [v[0] - a[0] * d, v[1] - a[1] * d, v[2] - a[2] * d]
+                };
+                let (r0, m0) = (flat(r), flat(m));
+                dot(a, cross(r0, m0)).atan2(dot(r0, m0))
+            }
+        }
+    }
+
     pub(crate) fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         for (key, v) in [
             ("joint_axis", self.joint_axis),
@@ -165,6 +202,18 @@ impl ObjectConfig {
         )?;
         check_range(file, "sim.object.tolerance", self.tolerance, 1e-4, 1.0)
     }
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 fn unit(v: [f64; 3]) -> [f64; 3] {
