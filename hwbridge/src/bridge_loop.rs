@@ -262,7 +262,7 @@ fn base_ros2(cfg: &PathwiseConfig) -> Result<Box<dyn crate::hardware::BaseDriver
         device: "base",
         address: cfg.hardware.base_cmd_vel_topic.clone(),
         reason: "hardware.base = \"ros2\" needs hwbridge built with the `ros2` feature \
-                 (cargo build --release --features pathwise-hwbridge/ros2)"
+                 (cargo build --release --features ros2)"
             .into(),
     })
 }
