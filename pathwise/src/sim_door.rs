@@ -65,7 +65,9 @@ struct DisturbanceResult {
     max_tip_distance_m: f64,
     /// The hand left the handle (beyond the controller's contact-lost distance).
     knocked_off: bool,
-    /// Simulated seconds from the push until the controller was manipulating again.
+    /// Simulated seconds from the push until the controller had the finger at the handle
+    /// again: its insert or manipulate phase after the hand was knocked off (it may pull the
+    /// object open from the insert phase, before its switch to manipulate).
     regrasp_s: Option<f64>,
 }
 
@@ -130,7 +132,7 @@ impl Observer for DoorObserver {
             if p.phase != self.phase {
                 self.phase = p.phase;
                 self.phases.push((self.last_t, phase_name(p.phase)));
-                if p.phase == 3 {
+                if p.phase >= 2 {
                     if let Some(d) = self.disturbance.as_mut().filter(|d| d.regrasp_s.is_none()) {
                         if d.knocked_off {
                             d.regrasp_s = Some(self.last_t - d.at_s);
