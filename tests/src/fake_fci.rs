@@ -93,6 +93,35 @@ pub struct FakeArmReport {
     pub dq_history: Vec<[f64; 7]>,
 }
 
+impl FakeArmReport {
+    /// Panics unless the client kept to the protocol and the robot never had to take a
+    /// reflex: no protocol error, no reflex, velocities and torques within the limits, torque
+    /// steps within 1000 Nm/s. `context` goes into the message (e.g. hwbridge's statistics).
+    pub fn assert_clean(&self, context: &dyn std::fmt::Display) {
+        assert!(
+            self.protocol_errors.is_empty(),
+            "{:?}",
+            self.protocol_errors
+        );
+        assert_eq!(
+            self.reflex, None,
+            "reflex at state {:?}; {context}",
+            self.reflex_at_state
+        );
+        assert!(
+            self.max_velocity_ratio <= 1.0,
+            "{}",
+            self.max_velocity_ratio
+        );
+        assert!(self.max_torque_ratio <= 1.0, "{}", self.max_torque_ratio);
+        assert!(
+            self.max_torque_step <= TORQUE_STEP_LIMIT + 1e-9,
+            "{}",
+            self.max_torque_step
+        );
+    }
+}
+
 struct Arm {
     missed_reflex: u32,
     last_command_id: u64,

@@ -61,19 +61,10 @@ fn the_tracker_drives_a_fake_panda_over_fci_through_hwbridge() {
     let fake = FakeFci::start_with(READY, MISSED_COMMANDS);
     let r = track_on(&fake, &env, "4", "", "2");
     let arm = fake.report();
-    assert!(arm.protocol_errors.is_empty(), "{:?}", arm.protocol_errors);
-    assert_eq!(
-        arm.reflex, None,
-        "at state {:?}; {}",
-        arm.reflex_at_state, r["hwbridge"]
-    );
+    arm.assert_clean(&r["hwbridge"]);
     assert_eq!(arm.connects.last(), Some(&5), "{:?}", arm.connects);
     assert_eq!(arm.moves, 1);
     assert!(arm.commands > 3000, "{} commands in 4 s", arm.commands);
-    // the hardware's limits held: velocity, torque, torque rate (checked by the fake)
-    assert!(arm.max_velocity_ratio <= 1.0);
-    assert!(arm.max_torque_ratio <= 1.0);
-    assert!(arm.max_torque_step <= 1.0 + 1e-9, "{}", arm.max_torque_step);
     // every arm joint moved with the scripted sine, in the fake's world
     for j in 0..7 {
         let peak = arm
@@ -109,12 +100,7 @@ fn pulling_the_fake_panda_s_plug_stops_the_tracker_and_the_bridge_exits_for_a_re
     let r = track_on(&fake, &env, "8", "", "2");
     puller.join().unwrap();
     let arm = fake.report();
-    assert!(arm.protocol_errors.is_empty(), "{:?}", arm.protocol_errors);
-    assert_eq!(
-        arm.reflex, None,
-        "at state {:?}; {}",
-        arm.reflex_at_state, r["hwbridge"]
-    );
+    arm.assert_clean(&r["hwbridge"]);
     // the bridge lost the arm (no state within libfranka's 1 s receive timeout), stopped
     // and exited 1, so that systemd's Restart=on-failure brings it back
     let lost = r["hwbridge"]["hardware_lost"].as_str().unwrap_or_default();
@@ -133,21 +119,15 @@ fn a_killed_tracker_leaves_the_fake_panda_held_by_the_bridge_and_at_rest() {
     let fake = FakeFci::start_with(READY, MISSED_COMMANDS);
     // a period of 8 s: at the kill every joint moves near its peak scripted velocity
     let r = track_on(&fake, &env, "4", "kill-lowlevel@2s", "8");
-    let arm = fake.report();
-    assert!(arm.protocol_errors.is_empty(), "{:?}", arm.protocol_errors);
     // the bridge kept commanding the hold: no communication reflex, the arm damped to rest
-    assert_eq!(
-        arm.reflex, None,
-        "at state {:?}; {}",
-        arm.reflex_at_state, r["hwbridge"]
-    );
+    let arm = fake.report();
+    arm.assert_clean(&r["hwbridge"]);
     assert!(f(&r, "hwbridge.watchdog_stops") >= 1.0, "{}", r["hwbridge"]);
     let at_rest = f(&r, "task.at_rest_after_tracker_kill_s");
     eprintln!("DEBUG at rest {at_rest}");
     assert!(at_rest > 0.05 && at_rest <= 0.6, "{at_rest} s");
     let last = arm.dq_history.last().unwrap();
     assert!(last.iter().all(|v| v.abs() < 0.01), "{last:?}");
-    assert!(arm.max_torque_step <= 1.0 + 1e-9, "{}", arm.max_torque_step);
     assert_eq!(r["processes"][0]["exit_code"], 0, "{}", r["processes"]);
 }
 

@@ -61,8 +61,7 @@ fn the_tracker_drives_the_fake_base_over_ros2_and_the_fake_arm_over_fci() {
     let arm = FakeFci::start_with(READY, 250);
     let r = track(&env, &arm, &cfg, "5");
     let b = base.report();
-    let a = arm.report();
-    assert_eq!(a.reflex, None, "{}", r["hwbridge"]);
+    arm.report().assert_clean(&r["hwbridge"]);
     // 50 Hz of velocity commands over about 5 s
     assert!(b.commands > 150, "{} commands", b.commands);
     // every base joint moved with its scripted sine, in the fake base's world
@@ -161,10 +160,7 @@ fn reach(env: &TestEnv, arm: &FakeFci, cfg: &std::path::Path, targets: &str) -> 
     );
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(r["command"], "sim reach", "{stderr}");
-    let a = arm.report();
-    assert_eq!(a.reflex, None, "{}", r["hwbridge"]);
-    assert!(a.protocol_errors.is_empty(), "{:?}", a.protocol_errors);
-    assert!(a.max_torque_ratio <= 1.0 && a.max_velocity_ratio <= 1.0);
+    arm.report().assert_clean(&r["hwbridge"]);
     r
 }
 
