@@ -33,6 +33,8 @@ pub enum Commands {
     Bench(crate::bench::BenchCommand),
     /// Install the binary, the systemd units and the configuration (robot PC).
     Install(crate::install::InstallArgs),
+    /// Summarise a run's MCAP recording (topics, message counts, rates, newest message).
+    Replay(ReplayArgs),
     /// The simulated robot and world (a stack process).
     #[command(hide = true)]
     Simbridge(pathwise_simbridge::bridge::SimbridgeArgs),
@@ -157,4 +159,11 @@ impl SimCommon {
             .clone()
             .unwrap_or_else(|| run_dir.join("report.json"))
     }
+}
+
+/// Arguments of `pathwise replay`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ReplayArgs {
+    /// The recording (`recording.mcap` of a run folder; the report's `artifacts.recording`).
+    pub file: std::path::PathBuf,
 }

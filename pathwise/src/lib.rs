@@ -11,6 +11,7 @@ pub mod inspect;
 pub mod install;
 pub mod plan_tool;
 pub mod planner_task;
+pub mod recording;
 pub mod report;
 pub mod sim_cycles;
 pub mod sim_door;
@@ -69,6 +70,16 @@ pub fn main_entry() -> ! {
         Commands::Sim(SimCommand::Door(a)) => exit_of(sim_door::run(a)),
         Commands::Sim(SimCommand::Cycles(a)) => exit_of(sim_cycles::run(a)),
         Commands::Install(a) => exit_of(install::run(a)),
+        Commands::Replay(a) => match recording::summarise(&a.file) {
+            Ok(v) => {
+                println!("{}", serde_json::to_string_pretty(&v).expect("serialises"));
+                0
+            }
+            Err(e) => {
+                eprintln!("replay: error: {e}");
+                2
+            }
+        },
         Commands::Controller(a) => match pathwise_controller::process::run(a) {
             Ok(_) => 0,
             Err(e) => {

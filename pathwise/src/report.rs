@@ -71,6 +71,8 @@ pub fn build(
         "timed_out": o.timed_out,
         "artifacts": {
             "logs": logs,
+            "recording": o.recording.0.display().to_string(),
+            "recording_messages": o.recording.1,
         },
     })
 }

@@ -2,12 +2,13 @@
 //! monitor on the simulated clock with a live status line, inject faults, stop cleanly.
 
 use crate::faults::{Fault, FaultKind};
+use crate::recording::Recording;
 use crate::supervisor::Role;
 use pathwise_lowlevel::runner::TrackerSummary;
 use pathwise_shared::clock::ClockMode;
 use pathwise_shared::ipc::{self, LatestSubscriber};
 use pathwise_shared::services::ServiceNames;
-use pathwise_shared::{Command, Plan, RobotState, TrackerStats};
+use pathwise_shared::{Command, Plan, PlannerStats, RobotState, TrackerStats};
 use pathwise_simbridge::bridge::BridgeSummary;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -75,6 +76,8 @@ pub struct StackOutcome {
     pub hw_bridge: Option<pathwise_hwbridge::bridge_loop::HwbridgeSummary>,
     /// Plans seen by the launcher and their distinct producers.
     pub plans_seen: u64,
+    /// The run's MCAP recording and the messages in it.
+    pub recording: (PathBuf, u32),
     /// Faults as injected.
     pub faults: Vec<Fault>,
     /// Stopped by Ctrl-C.
@@ -157,6 +160,9 @@ pub fn run_stack(
         ipc::latest_subscriber(&node, &names.command()).map_err(|e| e.to_string())?;
     let stats_sub: LatestSubscriber<TrackerStats> =
         ipc::latest_subscriber(&node, &names.tracker_stats()).map_err(|e| e.to_string())?;
+    let planner_sub: LatestSubscriber<PlannerStats> =
+        ipc::latest_subscriber(&node, &names.planner_stats()).map_err(|e| e.to_string())?;
+    let mut recording = Recording::create(&o.run_dir.join("recording.mcap"))?;
     let interrupted = Arc::new(AtomicBool::new(false));
     for sig in [libc::SIGINT, libc::SIGTERM] {
         let _ = signal_hook_register(sig, Arc::clone(&interrupted));
@@ -178,6 +184,8 @@ pub fn run_stack(
     let mut timed_out = false;
     let mut killed: Vec<usize> = Vec::new();
     let mut last_header = pathwise_shared::Header::default();
+    let mut last_planner_header = pathwise_shared::Header::default();
+    let mut last_command_header = pathwise_shared::Header::default();
     let mut last_pass = Instant::now();
     loop {
         // while the bridge is dead nothing stamps the clock: the fault schedule (its
@@ -196,21 +204,36 @@ pub fn run_stack(
         }
         if let Some(p) = ipc::take_latest(&plan_sub) {
             plans_seen += 1;
+            recording.plan(&p);
             plan = Some(p);
         }
         if let Some(s) = ipc::take_latest(&stats_sub) {
+            if s.header != stats.header {
+                recording.tracker_stats(&s);
+            }
             stats = s;
+        }
+        if let Some(s) = ipc::take_latest(&planner_sub) {
+            if s.header != last_planner_header {
+                last_planner_header = s.header;
+                recording.planner_stats(&s);
+            }
         }
         if let Some(s) = ipc::take_latest(&state_sub) {
             if s.header != last_header {
                 last_header = s.header;
                 let t = *t0.get_or_insert(s.header.stamp_ns);
                 t_s = (s.header.stamp_ns - t) as f64 * 1e-9;
+                recording.state(&s);
                 observer.observe(t_s, &s, plan.as_ref());
             }
         }
         observer.poll();
         if let (Some(c), Some(t)) = (ipc::take_latest(&cmd_sub), t0) {
+            if c.header != last_command_header {
+                last_command_header = c.header;
+                recording.command(&c);
+            }
             observer.observe_command((c.header.stamp_ns - t) as f64 * 1e-9, &c);
         }
         // faults, on the clock
@@ -295,7 +318,8 @@ pub fn run_stack(
     for r in roles.iter_mut().rev() {
         r.stop(Duration::from_secs(3));
     }
-    drop((state_sub, plan_sub, cmd_sub, stats_sub, node));
+    drop((state_sub, plan_sub, cmd_sub, stats_sub, planner_sub, node));
+    let recording = recording.finish()?;
     if let Some(out) = &o.trace {
         match crate::trace::merge(&o.run_dir, &[bridge_name, "lowlevel", "controller"], out) {
             Ok(n) => tracing::info!("trace: {n} events in {}", out.display()),
@@ -328,6 +352,7 @@ pub fn run_stack(
             .filter(|_| bridge_name == "hwbridge")
             .and_then(|t| serde_json::from_str(&t).ok()),
         plans_seen,
+        recording,
         faults: o.faults.clone(),
         interrupted: interrupted.load(Ordering::Relaxed),
         unexpected_exits: unexpected,
