@@ -6,7 +6,7 @@ use pathwise_hwbridge::hardware::ros2_msgs::{
     Header, Pose, PoseStamped, Quaternion, Time, Vector3,
 };
 use pathwise_shared::config::ObjectConfig;
-use ros2_client::{Context, MessageTypeName, Name, NodeName, NodeOptions, QosProfile};
+use ros2_client::{Context, MessageTypeName, NodeName, NodeOptions, QosProfile};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -29,10 +29,9 @@ impl FakeMocap {
                 NodeOptions::new(),
             )
             .unwrap();
-        let (ns, base) = topic.rsplit_once('/').unwrap();
         let t = node
             .create_topic(
-                &Name::new(if ns.is_empty() { "/" } else { ns }, base).unwrap(),
+                &crate::fake_ridgeback::topic_name(topic),
                 MessageTypeName::new("geometry_msgs", "PoseStamped"),
                 &QosProfile::publisher_default(),
             )

@@ -44,7 +44,8 @@ pub struct FakeRidgeback {
     thread: Option<std::thread::JoinHandle<()>>,
 }
 
-fn name(t: &str) -> Name {
+/// The ros2-client name of an absolute topic `/ns/.../base`.
+pub fn topic_name(t: &str) -> Name {
     let (ns, base) = t.rsplit_once('/').unwrap();
     Name::new(if ns.is_empty() { "/" } else { ns }, base).unwrap()
 }
@@ -70,14 +71,14 @@ impl FakeRidgeback {
         let qos = QosProfile::publisher_default();
         let t_cmd = node
             .create_topic(
-                &name(cmd_vel),
+                &topic_name(cmd_vel),
                 MessageTypeName::new("geometry_msgs", "TwistStamped"),
                 &qos,
             )
             .unwrap();
         let t_odom = node
             .create_topic(
-                &name(odom),
+                &topic_name(odom),
                 MessageTypeName::new("nav_msgs", "Odometry"),
                 &qos,
             )
@@ -89,7 +90,7 @@ impl FakeRidgeback {
         let mocap_pub = mocap.map(|m| {
             let t = node
                 .create_topic(
-                    &name(m),
+                    &topic_name(m),
                     MessageTypeName::new("geometry_msgs", "PoseStamped"),
                     &qos,
                 )

@@ -76,6 +76,23 @@ impl TestEnv {
         }
     }
 
+    /// `pathwise sim <command> --clock realtime --hwbridge <address> <args>`: the stack with
+    /// hwbridge against a fake robot at `address`; checks the report names the command.
+    pub fn sim_on_hardware(
+        &self,
+        command: &str,
+        address: &str,
+        args: &[&str],
+        wall_limit_s: u64,
+    ) -> serde_json::Value {
+        let mut all = vec![command, "--clock", "realtime", "--hwbridge", address];
+        all.extend_from_slice(args);
+        let (out, r) = self.sim(&all, wall_limit_s);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(r["command"], format!("sim {command}"), "{stderr}");
+        r
+    }
+
     /// `pathwise sim <args>` with this test's prefix, a wall-clock limit of `wall_limit_s`
     /// (the command's own, with a margin for the test's) and a report in the scratch folder;
     /// returns the process output and the parsed report (`Null` when none was written).

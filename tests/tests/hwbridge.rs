@@ -29,18 +29,14 @@ fn track_on(
     faults: &str,
     period: &str,
 ) -> serde_json::Value {
-    let address = fake.address();
-    let (out, r) = env.sim(
+    env.sim_on_hardware(
+        "track",
+        &fake.address(),
         &[
-            "track",
             "--fault",
             faults,
-            "--clock",
-            "realtime",
             "--seconds",
             seconds,
-            "--hwbridge",
-            &address,
             "--joints",
             ARM_JOINTS,
             "--amplitude",
@@ -49,10 +45,7 @@ fn track_on(
             period,
         ],
         60,
-    );
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(r["command"], "sim track", "{stderr}");
-    r
+    )
 }
 
 #[test]

@@ -29,28 +29,19 @@ fn ros_config(env: &TestEnv, name: &str) -> (String, String, std::path::PathBuf)
 }
 
 fn track(env: &TestEnv, arm: &FakeFci, cfg: &std::path::Path, seconds: &str) -> serde_json::Value {
-    let address = arm.address();
-    let (out, r) = env.sim(
-        &[
-            "track",
-            "--clock",
-            "realtime",
-            "--seconds",
-            seconds,
-            "--hwbridge",
-            &address,
-            "--config",
-            cfg.to_str().unwrap(),
-            "--amplitude",
-            &AMPLITUDE.to_string(),
-            "--period",
-            "4",
-        ],
-        60,
-    );
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(r["command"], "sim track", "{stderr}");
-    r
+    let cfg = cfg.to_str().unwrap();
+    let amplitude = AMPLITUDE.to_string();
+    let args = [
+        "--seconds",
+        seconds,
+        "--config",
+        cfg,
+        "--amplitude",
+        &amplitude,
+        "--period",
+        "4",
+    ];
+    env.sim_on_hardware("track", &arm.address(), &args, 60)
 }
 
 #[test]
@@ -139,27 +130,18 @@ fn reach_config(env: &TestEnv, cmd: &str, odom: &str, mocap: Option<&str>) -> st
 fn reach(env: &TestEnv, arm: &FakeFci, cfg: &std::path::Path, targets: &str) -> serde_json::Value {
     let file = env.path("targets.toml");
     std::fs::write(&file, targets).unwrap();
-    let address = arm.address();
-    let (out, r) = env.sim(
-        &[
-            "reach",
-            "--clock",
-            "realtime",
-            "--hwbridge",
-            &address,
-            "--config",
-            cfg.to_str().unwrap(),
-            "--targets",
-            file.to_str().unwrap(),
-            "--seconds",
-            "60",
-            "--target-timeout",
-            "25",
-        ],
-        120,
-    );
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(r["command"], "sim reach", "{stderr}");
+    let (cfg, file) = (cfg.to_str().unwrap(), file.to_str().unwrap());
+    let args = [
+        "--config",
+        cfg,
+        "--targets",
+        file,
+        "--seconds",
+        "60",
+        "--target-timeout",
+        "25",
+    ];
+    let r = env.sim_on_hardware("reach", &arm.address(), &args, 120);
     arm.report().assert_clean(&r["hwbridge"]);
     r
 }
@@ -237,25 +219,15 @@ fn the_door_angle_comes_from_motion_capture_of_its_handle() {
         |t| 0.6 * t.min(1.0),
     );
     let arm = FakeFci::start_with(READY, 250);
-    let address = arm.address();
-    let (out, r) = env.sim(
-        &[
-            "track",
-            "--clock",
-            "realtime",
-            "--seconds",
-            "3",
-            "--hwbridge",
-            &address,
-            "--config",
-            cfg.to_str().unwrap(),
-            "--joints",
-            "3,4,5,6,7,8,9",
-        ],
-        60,
-    );
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(r["command"], "sim track", "{stderr}");
+    let args = [
+        "--seconds",
+        "3",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--joints",
+        "3,4,5,6,7,8,9",
+    ];
+    let r = env.sim_on_hardware("track", &arm.address(), &args, 60);
     let door = f(&r, "hwbridge.object_final");
     assert!((door - 0.6).abs() < 1e-6, "door at {door} rad");
     assert!(
