@@ -53,6 +53,14 @@ impl SerialChain {
         let mut rev = Vec::new();
         let mut link = tip.to_string();
         while link != root {
+            // a description built by hand may skip `check_tree`: a walk longer than the joint
+            // count has met a cycle
+            if rev.len() > desc.joints.len() {
+                return Err(ModelError::NotATree {
+                    file: desc.source.clone(),
+                    reason: format!("the joints above link '{tip}' form a cycle"),
+                });
+            }
             let joint = desc
                 .joints
                 .iter()

@@ -289,7 +289,7 @@ impl RobotDescription {
                 mount_joint,
             ],
         );
-        self.root_link()?;
+        self.check_tree()?;
         Ok(self)
     }
 
@@ -319,6 +319,42 @@ impl RobotDescription {
                 file: self.source.clone(),
                 reason: format!("expected exactly one root link, found {roots:?}"),
             }),
+        }
+    }
+
+    /// One root, and every link reachable from it. With one parent per link (checked on
+    /// loading) a link that is not reachable sits on a cycle of joints, or below one, which
+    /// would make a walk from it towards the root never end.
+    pub fn check_tree(&self) -> Result<(), ModelError> {
+        let root = self.root_link()?;
+        let mut reached: std::collections::HashSet<&str> = std::collections::HashSet::new();
+        let mut frontier = vec![root];
+        while let Some(link) = frontier.pop() {
+            if reached.insert(link) {
+                frontier.extend(
+                    self.joints
+                        .iter()
+                        .filter(|j| j.parent == link)
+                        .map(|j| j.child.as_str()),
+                );
+            }
+        }
+        let cut_off: Vec<&str> = self
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .filter(|n| !reached.contains(n))
+            .collect();
+        if cut_off.is_empty() {
+            Ok(())
+        } else {
+            Err(ModelError::NotATree {
+                file: self.source.clone(),
+                reason: format!(
+                    "links {cut_off:?} are not below the root link '{root}': their joints form a \
+                     cycle"
+                ),
+            })
         }
     }
 
@@ -509,7 +545,7 @@ impl TryFrom<(urdf_rs::Robot, PathBuf)> for RobotDescription {
             links,
             joints,
         };
-        desc.root_link()?;
+        desc.check_tree()?;
         Ok(desc)
     }
 }
