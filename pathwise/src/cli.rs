@@ -35,6 +35,12 @@ pub enum Commands {
     Install(crate::install::InstallArgs),
     /// Summarise a run's MCAP recording (topics, message counts, rates, newest message).
     Replay(ReplayArgs),
+    /// Draws a run folder's figures again (PNG: object and cost, planner rate, tracker
+    /// lateness, velocity contributions).
+    Plot(crate::plots::PlotArgs),
+    /// The paper's evaluation on this stack: momentum vs plain MPPI, cost vs rollouts,
+    /// success per object, rollout models side by side; PNGs and tables in one folder.
+    Experiments(crate::experiments::ExperimentsArgs),
     /// The simulated robot and world (a stack process).
     #[command(hide = true)]
     Simbridge(pathwise_simbridge::bridge::SimbridgeArgs),

@@ -6,11 +6,13 @@
 
 pub mod bench;
 pub mod cli;
+pub mod experiments;
 pub mod faults;
 pub mod inspect;
 pub mod install;
 pub mod plan_tool;
 pub mod planner_task;
+pub mod plots;
 pub mod recording;
 pub mod report;
 pub mod sim_cycles;
@@ -70,6 +72,8 @@ pub fn main_entry() -> ! {
         Commands::Sim(SimCommand::Door(a)) => exit_of(sim_door::run(a)),
         Commands::Sim(SimCommand::Cycles(a)) => exit_of(sim_cycles::run(a)),
         Commands::Install(a) => exit_of(install::run(a)),
+        Commands::Plot(a) => exit_of(plots::plot_command(a)),
+        Commands::Experiments(a) => exit_of(experiments::run(a)),
         Commands::Replay(a) => match recording::summarise(&a.file) {
             Ok(v) => {
                 println!("{}", serde_json::to_string_pretty(&v).expect("serialises"));

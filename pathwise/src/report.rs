@@ -15,6 +15,21 @@ pub fn build(
     o: &StackOutcome,
     run_dir: &Path,
 ) -> Value {
+    let plots = match crate::plots::render_run_dir(
+        run_dir,
+        o.config.as_deref(),
+        task["object_target"].as_f64(),
+        o.tracker.as_ref(),
+    ) {
+        Ok(paths) => json!(paths
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()),
+        Err(e) => {
+            tracing::warn!("plots: {e}");
+            json!({ "error": e })
+        }
+    };
     let t = o.tracker.clone().unwrap_or_default();
     let b = o.bridge.clone().unwrap_or_default();
     let logs: Vec<String> = o
@@ -73,21 +88,35 @@ pub fn build(
             "logs": logs,
             "recording": o.recording.0.display().to_string(),
             "recording_messages": o.recording.1,
+            "config": o.config.as_ref().map(|c| c.display().to_string()),
+            "plots": plots,
         },
     })
 }
 
-/// Writes `report` to `path` (creating folders).
+/// Writes `report` to `path` (creating folders), and a copy into the run folder (where the
+/// recording is) when `path` is elsewhere, so a run folder always holds its own report.
 pub fn write(path: &Path, report: &Value) -> Result<(), String> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
-    std::fs::write(
-        path,
-        serde_json::to_string_pretty(report).expect("serialises"),
-    )
-    .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    let text = serde_json::to_string_pretty(report).expect("serialises");
+    std::fs::write(path, &text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    let run_dir = report["artifacts"]["recording"]
+        .as_str()
+        .and_then(|r| Path::new(r).parent());
+    if let Some(copy) = run_dir.map(|d| d.join("report.json")) {
+        let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        };
+        if !same(&copy, path) {
+            std::fs::write(&copy, &text)
+                .map_err(|e| format!("cannot write {}: {e}", copy.display()))?;
+        }
+    }
+    Ok(())
 }
 
 /// The report's `planner` section from the controller's summary.

@@ -90,6 +90,8 @@ pub struct StackOutcome {
     pub timed_out: bool,
     /// Services of this run's prefix still present after shutdown (leaked shared memory).
     pub leftover_services: Vec<String>,
+    /// The configuration file every process read (`None`: the defaults).
+    pub config: Option<PathBuf>,
 }
 
 fn common_args(role: &str, o: &StackOptions) -> Vec<String> {
@@ -331,6 +333,7 @@ pub fn run_stack(
     let read = |p: &Path| std::fs::read_to_string(p).ok();
     Ok(StackOutcome {
         leftover_services,
+        config: o.config.clone(),
         sim_seconds: t_s,
         roles: roles
             .iter()

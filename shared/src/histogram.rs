@@ -79,6 +79,28 @@ impl AtomicHistogram {
         self.max()
     }
 
+    /// The non-empty bins of `merge` buckets each, as (low edge, high edge, count) in value
+    /// order; the overflow bucket ends at the maximum. Allocates: for reports, not the loop.
+    pub fn bins(&self, merge: usize) -> Vec<(f64, f64, u64)> {
+        let merge = merge.max(1);
+        let last = self.buckets.len() - 1;
+        let mut out = Vec::new();
+        for (k, chunk) in self.buckets.chunks(merge).enumerate() {
+            let n: u64 = chunk.iter().map(|b| b.load(Ordering::Relaxed)).sum();
+            if n == 0 {
+                continue;
+            }
+            let lo = (k * merge) as f64 * self.bucket_width;
+            let hi = if (k + 1) * merge > last {
+                self.max().max(lo + self.bucket_width)
+            } else {
+                ((k + 1) * merge) as f64 * self.bucket_width
+            };
+            out.push((lo, hi, n));
+        }
+        out
+    }
+
     /// p50, p99, p99.9 and max.
     pub fn summary(&self) -> [f64; 4] {
         [
@@ -93,6 +115,21 @@ impl AtomicHistogram {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bins_merge_buckets_and_count_every_value() {
+        let h = AtomicHistogram::new(1.0, 100);
+        for v in [0.5, 3.2, 7.9, 12.0, 12.5, 250.0] {
+            h.record(v);
+        }
+        let bins = h.bins(10);
+        assert_eq!(
+            bins,
+            vec![(0.0, 10.0, 3), (10.0, 20.0, 2), (90.0, 250.0, 1)],
+            "the last bin holds the overflow and ends at the maximum"
+        );
+        assert_eq!(bins.iter().map(|b| b.2).sum::<u64>(), h.count());
+    }
 
     #[test]
     fn percentiles_of_a_uniform_ramp() {

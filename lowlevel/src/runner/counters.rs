@@ -136,6 +136,10 @@ pub struct TrackerSummary {
     /// left out).
     #[serde(default)]
     pub rejections: std::collections::BTreeMap<String, u64>,
+    /// The lateness histogram: non-empty 10 us bins as [low us, high us, ticks]; the last
+    /// bin holds everything beyond 20 ms and ends at the maximum.
+    #[serde(default)]
+    pub lateness_histogram_us: Vec<[f64; 3]>,
 }
 
 impl LoopCounters {
@@ -188,6 +192,12 @@ impl LoopCounters {
                     let n = n.load(Ordering::Relaxed);
                     (n > 0).then(|| (rejection_name(code as u32).to_string(), n))
                 })
+                .collect(),
+            lateness_histogram_us: self
+                .lateness_us
+                .bins(10)
+                .into_iter()
+                .map(|(lo, hi, n)| [lo, hi, n as f64])
                 .collect(),
         }
     }

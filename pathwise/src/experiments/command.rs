@@ -1,0 +1,223 @@
+//! `pathwise experiments [NAME|all]`: the paper's evaluation on our stack. Every run is a
+//! real `sim` run (the whole stack as separate processes on the simulated clock), one after the
+//! other so that no run's planner rate is measured while another run shares the cores. Each
+//! experiment writes a PNG and a table (markdown and JSON) into the output folder, whose
+//! `README.md` gathers them.
+
+use super::experiment::{Experiment, ExperimentOutput, FinishedRun, Size};
+use super::models::Models;
+use super::momentum::Momentum;
+use super::rollouts::Rollouts;
+use super::runner;
+use super::success::Success;
+use indicatif::{ProgressBar, ProgressStyle};
+use pathwise_shared::config::object_catalogue;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `pathwise experiments`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ExperimentsArgs {
+    /// Experiment: momentum, rollouts, success, models, or all.
+    #[arg(default_value = "all")]
+    pub name: String,
+    /// Output folder (figures, tables, README.md, and every run's folder under runs/).
+    #[arg(long, default_value = "experiments")]
+    pub out: PathBuf,
+    /// reduced: one seed, two reach targets, short runs, two rollout counts, one object (what
+    /// the test suite runs, a few minutes); full: the evaluation as the README quotes it.
+    #[arg(long, default_value = "full")]
+    pub size: String,
+    /// Seeds per variant (overrides the size's).
+    #[arg(long)]
+    pub seeds: Option<u64>,
+}
+
+/// Every experiment, in the order `all` runs them.
+pub fn all() -> Vec<Box<dyn Experiment>> {
+    vec![
+        Box::new(Momentum),
+        Box::new(Rollouts),
+        Box::new(Success),
+        Box::new(Models),
+    ]
+}
+
+/// Two of the built-in reach targets (in front, then ahead with base motion), for the reduced
+/// size.
+const REDUCED_TARGETS: &str = "\
+[[target]]
+position = [0.75, 0.20, 0.55]
+rpy = [3.141592653589793, 0.0, 0.0]
+
+[[target]]
+position = [1.60, 0.60, 0.80]
+rpy = [3.141592653589793, 0.0, 0.5]
+";
+
+fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
+    let objects: Vec<String> = object_catalogue(None)
+        .map_err(|e| e.to_string())?
+        .into_iter()
+        .map(|o| o.name)
+        .collect();
+    let mut s = match a.size.as_str() {
+        "full" => Size {
+            seeds: 3,
+            reach_seconds: 60.0,
+            reach_targets: None,
+            door_seconds: 60.0,
+            rollouts: vec![10, 25, 50, 100, 200, 400],
+            objects,
+            manipulation_object: "drawer".into(),
+        },
+        "reduced" => {
+            let targets = out.join("reduced_targets.toml");
+            std::fs::write(&targets, REDUCED_TARGETS)
+                .map_err(|e| format!("{}: {e}", targets.display()))?;
+            Size {
+                seeds: 1,
+                reach_seconds: 6.0,
+                reach_targets: Some(targets),
+                door_seconds: 5.0,
+                rollouts: vec![20, 100],
+                objects: vec!["drawer".into()],
+                manipulation_object: "drawer".into(),
+            }
+        }
+        other => return Err(format!("--size = {other:?}, allowed: full, reduced")),
+    };
+    if let Some(n) = a.seeds {
+        if !(1..=100).contains(&n) {
+            return Err(format!("--seeds = {n}, allowed: 1 ..= 100"));
+        }
+        s.seeds = n;
+    }
+    Ok(s)
+}
+
+/// Runs the command; returns the exit code (0: every run wrote a report and every figure was
+/// drawn; 1: some did not, see the README's notes).
+pub fn run(a: &ExperimentsArgs) -> Result<i32, String> {
+    let chosen: Vec<Box<dyn Experiment>> = all()
+        .into_iter()
+        .filter(|e| a.name == "all" || e.name() == a.name)
+        .collect();
+    if chosen.is_empty() {
+        let names: Vec<&str> = all().iter().map(|e| e.name()).collect();
+        return Err(format!(
+            "experiment {:?} unknown, allowed: {}, all",
+            a.name,
+            names.join(", ")
+        ));
+    }
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let out = a.out.canonicalize().map_err(|e| e.to_string())?;
+    let size = size(a, &out)?;
+    let plans: Vec<_> = chosen
+        .iter()
+        .map(|e| e.plan(&size, &out.join("runs").join(e.name())))
+        .collect();
+    let total: usize = plans.iter().map(Vec::len).sum();
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} runs  {elapsed_precise} (eta {eta})  {msg}",
+        )
+        .expect("a valid template"),
+    );
+    let tty = std::io::stderr().is_terminal();
+    let mut failures = Vec::new();
+    let mut outputs: Vec<(String, String, Result<ExperimentOutput, String>)> = Vec::new();
+    for (e, planned) in chosen.iter().zip(plans) {
+        let mut finished = Vec::with_capacity(planned.len());
+        for p in planned {
+            let label = format!("{}: {} seed {}", e.name(), p.variant, p.seed);
+            bar.set_message(label.clone());
+            let result = runner::run(&p.spec);
+            let line = match &result {
+                Ok(r) => format!(
+                    "{label}: {} ({:.1} s wall)",
+                    if r.success() {
+                        "task done"
+                    } else {
+                        "task not done"
+                    },
+                    r.report["wall_seconds"].as_f64().unwrap_or(0.0)
+                ),
+                Err(err) => {
+                    failures.push(format!("{label}: {err}"));
+                    format!("{label}: no result: {err}")
+                }
+            };
+            if tty {
+                bar.println(line);
+            } else {
+                eprintln!("experiments: {line}");
+            }
+            bar.inc(1);
+            finished.push(FinishedRun { planned: p, result });
+        }
+        let output = e.summarise(&size, &finished, &out);
+        if let Err(err) = &output {
+            failures.push(format!("{}: {err}", e.name()));
+        }
+        outputs.push((e.name().into(), e.title().into(), output));
+    }
+    bar.finish_and_clear();
+    write_outputs(&out, &size, &outputs, &failures)?;
+    eprintln!(
+        "experiments: {} run(s), {} failure(s); figures and tables in {}",
+        total,
+        failures.len(),
+        out.display()
+    );
+    Ok(if failures.is_empty() { 0 } else { 1 })
+}
+
+/// Writes each table (markdown, JSON) and the folder's README.md.
+fn write_outputs(
+    out: &Path,
+    size: &Size,
+    outputs: &[(String, String, Result<ExperimentOutput, String>)],
+    failures: &[String],
+) -> Result<(), String> {
+    let write = |p: PathBuf, text: String| {
+        std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
+    };
+    let mut readme = format!(
+        "# pathwise experiments\n\n`pathwise experiments` with {} seed(s) per variant; every \
+         run's folder (report, recording, figures, logs) is under `runs/`.\n",
+        size.seeds
+    );
+    for (name, title, output) in outputs {
+        readme += &format!("\n## {title}\n\n");
+        match output {
+            Ok(o) => {
+                write(out.join(format!("{name}.md")), o.table.markdown())?;
+                write(
+                    out.join(format!("{name}.json")),
+                    serde_json::to_string_pretty(&o.table.json()).expect("serialises"),
+                )?;
+                let fig = o
+                    .figure
+                    .file_name()
+                    .map(|f| f.to_string_lossy().to_string())
+                    .unwrap_or_default();
+                readme += &format!(
+                    "{}\n\n![{title}]({fig})\n\n{}",
+                    o.caption,
+                    o.table.markdown()
+                );
+            }
+            Err(e) => readme += &format!("Not drawn: {e}\n"),
+        }
+    }
+    if !failures.is_empty() {
+        readme += "\n## Runs without a result\n\n";
+        for f in failures {
+            readme += &format!("- {f}\n");
+        }
+    }
+    write(out.join("README.md"), readme)
+}

@@ -1,0 +1,93 @@
+//! What every experiment has: a name, the runs it needs at a given size, and how it turns
+//! their results into a figure and a table.
+
+use super::runner::{RunResult, RunSpec};
+use super::table::Table;
+use std::path::{Path, PathBuf};
+
+/// How big the experiments are.
+#[derive(Debug, Clone)]
+pub struct Size {
+    /// Seeds per variant (1..=seeds).
+    pub seeds: u64,
+    /// Simulated seconds of a reach run.
+    pub reach_seconds: f64,
+    /// The reach targets (TOML); `None`: the six built-in ones.
+    pub reach_targets: Option<PathBuf>,
+    /// Simulated seconds of a door run.
+    pub door_seconds: f64,
+    /// Rollout counts of the rollouts experiment.
+    pub rollouts: Vec<usize>,
+    /// Objects of the success experiment.
+    pub objects: Vec<String>,
+    /// Object of the momentum and models experiments.
+    pub manipulation_object: String,
+}
+
+/// One run an experiment needs: its variant (what the summary groups by) and seed.
+#[derive(Debug, Clone)]
+pub struct PlannedRun {
+    /// Variant key, e.g. "momentum/reach".
+    pub variant: String,
+    /// Seed.
+    pub seed: u64,
+    /// The run.
+    pub spec: RunSpec,
+}
+
+/// A finished run: what was planned and what it left (or why it left nothing).
+pub struct FinishedRun {
+    /// The plan.
+    pub planned: PlannedRun,
+    /// The result.
+    pub result: Result<RunResult, String>,
+}
+
+impl FinishedRun {
+    /// The result, when the run wrote a report.
+    pub fn ok(&self) -> Option<&RunResult> {
+        self.result.as_ref().ok()
+    }
+}
+
+/// An experiment's output: its figure and its table.
+pub struct ExperimentOutput {
+    /// The PNG.
+    pub figure: PathBuf,
+    /// The table.
+    pub table: Table,
+    /// A sentence on what was run and how to read it.
+    pub caption: String,
+}
+
+/// One experiment.
+pub trait Experiment {
+    /// Command-line name.
+    fn name(&self) -> &'static str;
+    /// Heading of its section.
+    fn title(&self) -> &'static str;
+    /// The runs it needs; each run's folder is under `dir`.
+    fn plan(&self, size: &Size, dir: &Path) -> Vec<PlannedRun>;
+    /// Its figure (written into `dir`) and table from the finished runs.
+    fn summarise(
+        &self,
+        size: &Size,
+        runs: &[FinishedRun],
+        dir: &Path,
+    ) -> Result<ExperimentOutput, String>;
+}
+
+/// The finished runs of `variant`.
+pub fn of_variant<'a>(runs: &'a [FinishedRun], variant: &str) -> Vec<&'a FinishedRun> {
+    runs.iter()
+        .filter(|r| r.planned.variant == variant)
+        .collect()
+}
+
+/// The results (with reports) of `variant`.
+pub fn results_of<'a>(runs: &'a [FinishedRun], variant: &str) -> Vec<&'a RunResult> {
+    of_variant(runs, variant)
+        .into_iter()
+        .filter_map(|r| r.ok())
+        .collect()
+}

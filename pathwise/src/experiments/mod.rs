@@ -1,0 +1,16 @@
+//! `pathwise experiments`: the paper's evaluation regenerated on our stack (issue 6, item 4).
+
+mod command;
+mod experiment;
+mod models;
+mod momentum;
+mod rollouts;
+mod runner;
+mod stats;
+mod success;
+mod table;
+
+pub use command::{all, run, ExperimentsArgs};
+pub use experiment::{Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size};
+pub use runner::{RunResult, RunSpec, RunTask};
+pub use table::Table;

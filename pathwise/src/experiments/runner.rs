@@ -1,0 +1,163 @@
+//! One run of an experiment: a real `pathwise sim reach` or `sim door` (the whole stack as
+//! separate processes on the simulated clock) started as a child process of this binary with
+//! the experiment's configuration, and what the experiments read back from it: the run report
+//! and the recording's series.
+
+use crate::plots::RunSeries;
+use pathwise_shared::config::PathwiseConfig;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+/// The task of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunTask {
+    /// `sim reach`: the end effector visits the targets of `targets` (TOML), else the six
+    /// built-in ones.
+    Reach {
+        /// A targets file.
+        targets: Option<PathBuf>,
+    },
+    /// `sim door --object NAME`.
+    Door {
+        /// Object from the catalogue.
+        object: String,
+    },
+}
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    /// Folder of the run (config, report, logs, recording).
+    pub dir: PathBuf,
+    /// The task.
+    pub task: RunTask,
+    /// Every process's configuration (seed included).
+    pub config: PathwiseConfig,
+    /// Simulated seconds at most.
+    pub seconds: f64,
+}
+
+/// What a run left.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// The run report.
+    pub report: Value,
+    /// The recording's series.
+    pub series: RunSeries,
+    /// The command's exit code (0 success, 1 failed task).
+    pub exit_code: i32,
+}
+
+impl RunResult {
+    /// The task succeeded (the report's `success`).
+    pub fn success(&self) -> bool {
+        self.report["success"].as_bool().unwrap_or(false)
+    }
+
+    /// Simulated seconds until success: the door task's `time_to_success_s`, the reach
+    /// sequence's `sequence_done_s`.
+    pub fn time_to_success_s(&self) -> Option<f64> {
+        let t = &self.report["task"];
+        t["time_to_success_s"]
+            .as_f64()
+            .or_else(|| t["sequence_done_s"].as_f64())
+    }
+
+    /// The planner's median rate (Hz, wall clock).
+    pub fn planner_rate_hz(&self) -> f64 {
+        self.report["planner"]["rate_hz"]["p50"]
+            .as_f64()
+            .unwrap_or(f64::NAN)
+    }
+
+    /// Mean of the nominal sequence's cost over the run.
+    pub fn mean_cost(&self) -> f64 {
+        let c: Vec<f64> = self
+            .series
+            .planner
+            .iter()
+            .map(|p| p.cost_nominal)
+            .filter(|c| c.is_finite())
+            .collect();
+        if c.is_empty() {
+            f64::NAN
+        } else {
+            c.iter().sum::<f64>() / c.len() as f64
+        }
+    }
+}
+
+/// Runs `spec` to its end with this binary; its output goes to `dir/run.log`.
+pub fn run(spec: &RunSpec) -> Result<RunResult, String> {
+    std::fs::create_dir_all(&spec.dir)
+        .map_err(|e| format!("cannot create {}: {e}", spec.dir.display()))?;
+    let config = spec.dir.join("config.toml");
+    let text = toml::to_string(&spec.config)
+        .map_err(|e| format!("cannot write the run's configuration: {e}"))?;
+    std::fs::write(&config, text).map_err(|e| format!("{}: {e}", config.display()))?;
+    let report = spec.dir.join("report.json");
+    let _ = std::fs::remove_file(&report);
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find this binary: {e}"))?;
+    let mut cmd = Command::new(exe);
+    match &spec.task {
+        RunTask::Reach { targets } => {
+            cmd.args(["sim", "reach"]);
+            if let Some(t) = targets {
+                cmd.arg("--targets").arg(t);
+            }
+        }
+        RunTask::Door { object } => {
+            cmd.args(["sim", "door", "--object", object]);
+        }
+    }
+    cmd.arg("--seconds")
+        .arg(spec.seconds.to_string())
+        .arg("--config")
+        .arg(&config)
+        .arg("--report")
+        .arg(&report);
+    let log = std::fs::File::create(spec.dir.join("run.log"))
+        .map_err(|e| format!("{}: {e}", spec.dir.join("run.log").display()))?;
+    let log2 = log.try_clone().map_err(|e| e.to_string())?;
+    let status = cmd
+        .stdin(Stdio::null())
+        .stdout(log)
+        .stderr(log2)
+        .status()
+        .map_err(|e| format!("cannot start the run in {}: {e}", spec.dir.display()))?;
+    let exit_code = status.code().unwrap_or(-1);
+    let text = std::fs::read_to_string(&report).map_err(|e| {
+        format!(
+            "the run in {} wrote no report (exit code {exit_code}; see run.log): {e}",
+            spec.dir.display()
+        )
+    })?;
+    let report: Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", report.display()))?;
+    let recording = report["artifacts"]["recording"]
+        .as_str()
+        .map(PathBuf::from)
+        .ok_or_else(|| format!("{}: no recording in the report", spec.dir.display()))?;
+    let series = RunSeries::read(&recording)?;
+    Ok(RunResult {
+        report,
+        series,
+        exit_code,
+    })
+}
+
+/// The built-in reach configuration (`config/kinematic.toml`, what `sim reach` uses by
+/// default).
+pub fn reach_config() -> PathwiseConfig {
+    PathwiseConfig::from_toml_str(
+        crate::sim_reach::KINEMATIC_TOML,
+        Path::new("<builtin config/kinematic.toml>"),
+    )
+    .expect("the built-in kinematic configuration is valid")
+}
+
+/// The default configuration (what `sim door` uses by default).
+pub fn door_config() -> PathwiseConfig {
+    PathwiseConfig::default()
+}

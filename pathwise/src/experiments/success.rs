@@ -1,0 +1,128 @@
+//! Success rate and time to success per object over seeds: `sim door` on every object of the
+//! catalogue from the configured start pose; the seed varies the planner's noise.
+
+use super::experiment::{results_of, Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size};
+use super::runner::{door_config, RunSpec, RunTask};
+use super::stats::{mean_std, median};
+use super::table::{mean_pm, num, Table};
+use crate::plots::{render, Bar, Panel, PanelContent};
+use serde_json::json;
+use std::path::Path;
+
+/// The success experiment.
+pub struct Success;
+
+impl Experiment for Success {
+    fn name(&self) -> &'static str {
+        "success"
+    }
+
+    fn title(&self) -> &'static str {
+        "Success rate and time to success per object"
+    }
+
+    fn plan(&self, size: &Size, dir: &Path) -> Vec<PlannedRun> {
+        let mut out = Vec::new();
+        for object in &size.objects {
+            for seed in 1..=size.seeds {
+                let mut config = door_config();
+                config.planner.seed = seed;
+                out.push(PlannedRun {
+                    variant: object.clone(),
+                    seed,
+                    spec: RunSpec {
+                        dir: dir.join(format!("{object}-seed{seed}")),
+                        task: RunTask::Door {
+                            object: object.clone(),
+                        },
+                        config,
+                        seconds: size.door_seconds,
+                    },
+                });
+            }
+        }
+        out
+    }
+
+    fn summarise(
+        &self,
+        size: &Size,
+        runs: &[FinishedRun],
+        dir: &Path,
+    ) -> Result<ExperimentOutput, String> {
+        let mut table = Table::new(&[
+            "object",
+            "runs",
+            "succeeded",
+            "success rate",
+            "time to success (s)",
+            "planner p50 (Hz)",
+        ]);
+        let (mut rate_bars, mut time_bars) = (Vec::new(), Vec::new());
+        for object in &size.objects {
+            let res = results_of(runs, object);
+            let ok = res.iter().filter(|r| r.success()).count();
+            let rate = if res.is_empty() {
+                f64::NAN
+            } else {
+                ok as f64 / res.len() as f64
+            };
+            let times: Vec<f64> = res
+                .iter()
+                .filter(|r| r.success())
+                .filter_map(|r| r.time_to_success_s())
+                .collect();
+            let (mt, st) = mean_std(&times);
+            let hz = median(&res.iter().map(|r| r.planner_rate_hz()).collect::<Vec<_>>());
+            rate_bars.push(Bar {
+                label: object.clone(),
+                value: if rate.is_finite() { rate } else { 0.0 },
+                error: 0.0,
+            });
+            time_bars.push(Bar {
+                label: object.clone(),
+                value: if mt.is_finite() { mt } else { 0.0 },
+                error: if st.is_finite() { st } else { 0.0 },
+            });
+            table.push(vec![
+                json!(object),
+                json!(res.len()),
+                json!(ok),
+                num(rate),
+                mean_pm(mt, st),
+                num(hz),
+            ]);
+        }
+        let bars = |title: &str, y: &str, b: Vec<Bar>| Panel {
+            title: title.into(),
+            x_label: "object".into(),
+            y_label: y.into(),
+            log_y: false,
+            log_x: false,
+            content: PanelContent::Bars(b),
+        };
+        let figure = dir.join("success.png");
+        render(
+            &figure,
+            self.title(),
+            &[
+                bars("Success rate over seeds", "fraction", rate_bars),
+                bars(
+                    "Time to success of the successful runs, mean +- std",
+                    "s (simulated)",
+                    time_bars,
+                ),
+            ],
+        )?;
+        Ok(ExperimentOutput {
+            figure,
+            table,
+            caption: format!(
+                "`sim door --object NAME`, {} seed(s) per object, at most {} s simulated; \
+                 success: the object within its tolerance of the target for 0.5 s and no \
+                 command beyond a limit.",
+                size.seeds, size.door_seconds
+            ),
+        })
+    }
+}

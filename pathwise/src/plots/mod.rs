@@ -1,0 +1,12 @@
+//! Headless PNG figures: the per-run figures every `sim` run writes, and the chart helpers the
+//! experiments draw with.
+
+mod chart;
+mod run_dir;
+mod run_plots;
+mod run_series;
+
+pub use chart::{render, Bar, Panel, PanelContent, Series, PANEL_HEIGHT, WIDTH};
+pub use run_dir::{plot_command, render_run_dir, PlotArgs};
+pub use run_plots::{render_run, velocity_contributions, RunPlotInputs};
+pub use run_series::{PlannerSample, RunSeries, StateSample};

@@ -1,0 +1,141 @@
+//! The time series of one run, read back from its MCAP recording (see `crate::recording`):
+//! what the per-run figures and the experiments plot.
+
+use serde_json::Value;
+use std::path::Path;
+
+/// One robot state sample.
+#[derive(Debug, Clone, Default)]
+pub struct StateSample {
+    /// Clock time (s).
+    pub t: f64,
+    /// Joint positions.
+    pub q: Vec<f64>,
+    /// Joint velocities.
+    pub qdot: Vec<f64>,
+    /// The object's configuration (rad or m).
+    pub object_q: f64,
+}
+
+/// One planner statistics message.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PlannerSample {
+    /// Clock time (s).
+    pub t: f64,
+    /// Iteration time (ms, wall).
+    pub iteration_ms: f64,
+    /// Lowest rollout cost of the iteration.
+    pub cost_min: f64,
+    /// Cost of the nominal (published) sequence.
+    pub cost_nominal: f64,
+    /// Task phase code (0 none, 1 approach, 2 insert, 3 manipulate).
+    pub phase: u32,
+    /// Iterations so far.
+    pub iterations: u64,
+}
+
+/// The series of one recording.
+#[derive(Debug, Clone, Default)]
+pub struct RunSeries {
+    /// Robot states in time order.
+    pub states: Vec<StateSample>,
+    /// Planner statistics in time order.
+    pub planner: Vec<PlannerSample>,
+}
+
+fn numbers(v: &Value, key: &str) -> Vec<f64> {
+    v[key]
+        .as_array()
+        .map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
+        .unwrap_or_default()
+}
+
+impl RunSeries {
+    /// Reads `path` (an MCAP recording of a `sim` run).
+    pub fn read(path: &Path) -> Result<Self, String> {
+        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let stream = mcap::MessageStream::new(&bytes)
+            .map_err(|e| format!("{}: not a readable MCAP file: {e}", path.display()))?;
+        let mut out = Self::default();
+        for m in stream {
+            let m = m.map_err(|e| format!("{}: not a readable MCAP file: {e}", path.display()))?;
+            let topic = m.channel.topic.as_str();
+            if topic != "/robot_state" && topic != "/planner_stats" {
+                continue;
+            }
+            let v: Value = serde_json::from_slice(&m.data).map_err(|e| {
+                format!("{}: a message on {topic} is not JSON: {e}", path.display())
+            })?;
+            let t = v["stamp_ns"].as_i64().unwrap_or(0) as f64 * 1e-9;
+            if topic == "/robot_state" {
+                out.states.push(StateSample {
+                    t,
+                    q: numbers(&v, "q"),
+                    qdot: numbers(&v, "qdot"),
+                    object_q: v["object_q"].as_f64().unwrap_or(f64::NAN),
+                });
+            } else {
+                out.planner.push(PlannerSample {
+                    t,
+                    iteration_ms: v["iteration_ms"].as_f64().unwrap_or(f64::NAN),
+                    cost_min: v["cost_min"].as_f64().unwrap_or(f64::NAN),
+                    cost_nominal: v["cost_nominal"].as_f64().unwrap_or(f64::NAN),
+                    phase: v["phase"].as_u64().unwrap_or(0) as u32,
+                    iterations: v["iterations"].as_u64().unwrap_or(0),
+                });
+            }
+        }
+        out.states.sort_by(|a, b| a.t.total_cmp(&b.t));
+        out.planner.sort_by(|a, b| a.t.total_cmp(&b.t));
+        Ok(out)
+    }
+
+    /// The planner's rate over time: iterations per clock second in windows of `window_s`,
+    /// as (window centre, Hz). On the simulated clock this is iterations per simulated second
+    /// (the bridge's gate holds the clock for the planner); `iteration_hz` is the wall rate.
+    pub fn iterations_per_clock_second(&self, window_s: f64) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        let Some(first) = self.planner.first() else {
+            return out;
+        };
+        let mut start = first;
+        for p in &self.planner {
+            if p.t - start.t >= window_s {
+                let n = p.iterations.saturating_sub(start.iterations) as f64;
+                out.push((0.5 * (p.t + start.t), n / (p.t - start.t)));
+                start = p;
+            }
+        }
+        out
+    }
+
+    /// The planner's wall-clock rate per message: (t, 1000 / iteration_ms).
+    pub fn iteration_hz(&self) -> Vec<(f64, f64)> {
+        self.planner
+            .iter()
+            .filter(|p| p.iteration_ms > 0.0)
+            .map(|p| (p.t, 1e3 / p.iteration_ms))
+            .collect()
+    }
+
+    /// The nominal cost over time, averaged in windows of `window_s` (the raw series jumps
+    /// with every iteration's noise).
+    pub fn cost_windows(&self, window_s: f64) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        let (mut sum, mut n, mut start, mut last) = (0.0, 0usize, None, 0.0);
+        for p in self.planner.iter().filter(|p| p.cost_nominal.is_finite()) {
+            let s = *start.get_or_insert(p.t);
+            sum += p.cost_nominal;
+            n += 1;
+            last = p.t;
+            if p.t - s >= window_s {
+                out.push((0.5 * (s + p.t), sum / n as f64));
+                (sum, n, start) = (0.0, 0, None);
+            }
+        }
+        if let Some(s) = start.filter(|_| n > 0) {
+            out.push((0.5 * (s + last), sum / n as f64));
+        }
+        out
+    }
+}
