@@ -9,7 +9,7 @@ use pathwise_controller::manipulation::{
 };
 use pathwise_controller::model::{Cost, Dynamics};
 use pathwise_controller::process::ManipulationProblem;
-use pathwise_shared::config::{object_catalogue, PathwiseConfig};
+use pathwise_shared::config::{object_catalogue, HandShapeKind, PathwiseConfig};
 use pathwise_shared::model::SerialChain;
 
 fn setup(object: &str) -> (PathwiseConfig, ReducedManipulation, Vec<f64>) {
@@ -113,6 +113,35 @@ fn the_reduced_model_agrees_with_the_rapier_world_on_a_pull() {
         a.object_q,
         b.object_q
     );
+}
+
+#[test]
+fn every_hand_shape_of_the_rapier_model_pulls_the_door_open() {
+    let (mut cfg, mut reduced, q) = setup("door");
+    let d = pull_direction(&reduced, 0.3);
+    let u = base_velocity([0.1 * d[0], 0.1 * d[1]]);
+    let mut a = start(&reduced, &q, 0.3);
+    for _ in 0..40 {
+        reduced.step(&mut a, &u, 0.015);
+    }
+    for shape in HandShapeKind::ALL {
+        cfg.manipulation.hand_shape = shape;
+        let mut rapier = RapierManipulation::new(&reduced, &cfg).unwrap();
+        let mut b = start(&reduced, &q, 0.3);
+        for _ in 0..40 {
+            rapier.step(&mut b, &u, 0.015);
+        }
+        // the hull fills the hook's gap and the capsules round it: all still hold the bar
+        // on a pull, within a few hundredths of a radian of the reduced model
+        assert!(b.object_q > 0.35, "{}: {}", shape.as_str(), b.object_q);
+        assert!(
+            (a.object_q - b.object_q).abs() < 0.05,
+            "{}: reduced {} vs rapier {}",
+            shape.as_str(),
+            a.object_q,
+            b.object_q
+        );
+    }
 }
 
 #[test]

@@ -38,8 +38,9 @@ pub enum Commands {
     /// Draws a run folder's figures again (PNG: object and cost, planner rate, tracker
     /// lateness, velocity contributions).
     Plot(crate::plots::PlotArgs),
-    /// The paper's evaluation on this stack: momentum vs plain MPPI, cost vs rollouts,
-    /// success per object, rollout models side by side; PNGs and tables in one folder.
+    /// The paper's evaluation on this stack: momentum vs plain MPPI, cost vs rollouts, planner
+    /// rate per hand collision shape, success per object, rollout models side by side; PNGs
+    /// and tables in one folder.
     Experiments(crate::experiments::ExperimentsArgs),
     /// The simulated robot and world (a stack process).
     #[command(hide = true)]

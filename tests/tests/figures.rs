@@ -121,7 +121,7 @@ fn the_experiments_command_runs_reduced_and_writes_figures_and_tables() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
     let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
-    for name in ["momentum", "rollouts", "success", "models"] {
+    for name in ["momentum", "rollouts", "shapes", "success", "models"] {
         // one seed in 5 s may open no drawer: the success figure's bars may be empty
         let min_blue = if name == "success" { 0 } else { 200 };
         assert_figure_with(&out.join(format!("{name}.png")), min_blue);
@@ -151,6 +151,22 @@ fn the_experiments_command_runs_reduced_and_writes_figures_and_tables() {
         "{r:?}"
     );
 
+    // every hand shape ran the door with the rapier model
+    let sh = table(&out, "shapes");
+    let names: Vec<&str> = sh
+        .iter()
+        .map(|r| r["hand shape"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["mesh", "hull", "boxes", "capsules"]);
+    for row in &sh {
+        assert_eq!(row["runs"], 1, "{row}");
+        assert!(f(row, "iterations") > 10.0, "{row}");
+        assert!(
+            row["rate mean ± std (Hz)"][0].as_f64().unwrap() > 1.0,
+            "{row}"
+        );
+    }
+
     let s = table(&out, "success");
     assert_eq!(s.len(), 1);
     assert_eq!(s[0]["object"], "drawer");
@@ -173,12 +189,12 @@ fn the_experiments_command_runs_reduced_and_writes_figures_and_tables() {
 
     // every run kept its own folder, report and figures
     let runs = out.join("runs");
-    let reports: Vec<_> = ["momentum", "rollouts", "success", "models"]
+    let reports: Vec<_> = ["momentum", "rollouts", "shapes", "success", "models"]
         .iter()
         .flat_map(|e| std::fs::read_dir(runs.join(e)).unwrap())
         .map(|d| d.unwrap().path().join("report.json"))
         .collect();
-    assert_eq!(reports.len(), 4 + 2 + 1 + 2);
+    assert_eq!(reports.len(), 4 + 2 + 4 + 1 + 2);
     assert!(reports.iter().all(|r| r.exists()), "{reports:?}");
 
     // an unknown experiment is refused with the allowed names
@@ -186,7 +202,7 @@ fn the_experiments_command_runs_reduced_and_writes_figures_and_tables() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("momentum, rollouts, success, models, all"),
+        err.contains("momentum, rollouts, shapes, success, models, all"),
         "{err}"
     );
 }

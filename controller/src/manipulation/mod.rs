@@ -4,6 +4,7 @@
 mod contact_start;
 mod geometry;
 mod hand;
+mod hand_colliders;
 mod object_model;
 mod phase_switch;
 mod rapier_model;
@@ -14,6 +15,7 @@ mod wrist;
 pub use contact_start::{in_contact_configuration, inverse_kinematics};
 pub use geometry::{capsule_capsule, closest_points_segments, Capsule, ContactPoint, OrientedBox};
 pub use hand::{HandGeometry, MAX_HAND_CAPSULES};
+pub use hand_colliders::{hand_collider_builders, tessellate_box, MESH_QUADS};
 pub use object_model::ObjectModel;
 pub use phase_switch::{PhaseSwitch, StallDetector};
 pub use rapier_model::RapierManipulation;

@@ -7,12 +7,13 @@
 //! plans do not depend on the thread count). Cloning a world allocates: unlike the reduced
 //! model, this one is not allocation-free.
 
+use super::hand_colliders::hand_collider_builders;
 use super::reduced::{ManipulationState, ReducedManipulation};
 use crate::kinematic::Frame;
 use crate::model::Dynamics;
 use pathwise_shared::config::PathwiseConfig;
 use pathwise_shared::model::{ModelError, SerialChain};
-use pathwise_simbridge::world::{builder_rotation_fix, shape_collider, ObjectSim};
+use pathwise_simbridge::world::ObjectSim;
 use rapier3d::prelude::*;
 
 /// Collision group of the hand.
@@ -96,16 +97,12 @@ impl RapierManipulation {
         let hand = w.insert_body(RigidBodyBuilder::kinematic_position_based().can_sleep(false));
         let mut hand_colliders = Vec::new();
         let groups = InteractionGroups::new(HAND, Group::GROUP_2, InteractionTestMode::And);
-        for (origin, shape) in &desc
+        let collisions = &desc
             .link(&hand_link)
             .expect("the hand link exists")
-            .collisions
-        {
-            let Some(b) = shape_collider(shape) else {
-                continue;
-            };
+            .collisions;
+        for b in hand_collider_builders(collisions, cfg.manipulation.hand_shape) {
             let c = b
-                .position(pose(&Frame::from_isometry(origin)) * builder_rotation_fix(shape))
                 .friction(cfg.sim.hand_friction as f32)
                 .friction_combine_rule(CoefficientCombineRule::Min)
                 .collision_groups(groups)

@@ -9,6 +9,7 @@ use super::models::Models;
 use super::momentum::Momentum;
 use super::rollouts::Rollouts;
 use super::runner;
+use super::shapes::Shapes;
 use super::success::Success;
 use indicatif::{ProgressBar, ProgressStyle};
 use pathwise_shared::config::object_catalogue;
@@ -18,14 +19,14 @@ use std::path::{Path, PathBuf};
 /// Arguments of `pathwise experiments`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ExperimentsArgs {
-    /// Experiment: momentum, rollouts, success, models, or all.
+    /// Experiment: momentum, rollouts, shapes, success, models, or all.
     #[arg(default_value = "all")]
     pub name: String,
     /// Output folder (figures, tables, README.md, and every run's folder under runs/).
     #[arg(long, default_value = "experiments")]
     pub out: PathBuf,
     /// reduced: one seed, two reach targets, short runs, two rollout counts, one object (what
-    /// the test suite runs, a few minutes); full: the evaluation as the README quotes it.
+    /// the test suite runs, about a minute); full: the evaluation as the README quotes it.
     #[arg(long, default_value = "full")]
     pub size: String,
     /// Seeds per variant (overrides the size's).
@@ -38,6 +39,7 @@ pub fn all() -> Vec<Box<dyn Experiment>> {
     vec![
         Box::new(Momentum),
         Box::new(Rollouts),
+        Box::new(Shapes),
         Box::new(Success),
         Box::new(Models),
     ]
@@ -67,6 +69,7 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
             reach_seconds: 60.0,
             reach_targets: None,
             door_seconds: 60.0,
+            shapes_seconds: 20.0,
             rollouts: vec![10, 25, 50, 100, 200, 400],
             objects,
             manipulation_object: "drawer".into(),
@@ -80,6 +83,7 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
                 reach_seconds: 6.0,
                 reach_targets: Some(targets),
                 door_seconds: 5.0,
+                shapes_seconds: 1.5,
                 rollouts: vec![20, 100],
                 objects: vec!["drawer".into()],
                 manipulation_object: "drawer".into(),

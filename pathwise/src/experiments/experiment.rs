@@ -16,6 +16,9 @@ pub struct Size {
     pub reach_targets: Option<PathBuf>,
     /// Simulated seconds of a door run.
     pub door_seconds: f64,
+    /// Simulated seconds of a run of the shapes experiment (the triangle-mesh hand plans at
+    /// a tenth of the rate of the others).
+    pub shapes_seconds: f64,
     /// Rollout counts of the rollouts experiment.
     pub rollouts: Vec<usize>,
     /// Objects of the success experiment.

@@ -6,6 +6,7 @@ mod models;
 mod momentum;
 mod rollouts;
 mod runner;
+mod shapes;
 mod stats;
 mod success;
 mod table;

@@ -9,4 +9,4 @@ mod run_series;
 pub use chart::{render, Bar, Panel, PanelContent, Series, PANEL_HEIGHT, WIDTH};
 pub use run_dir::{plot_command, render_run_dir, PlotArgs};
 pub use run_plots::{render_run, velocity_contributions, RunPlotInputs};
-pub use run_series::{PlannerSample, RunSeries, StateSample};
+pub use run_series::{window_means, PlannerSample, RunSeries, StateSample};

@@ -121,21 +121,28 @@ impl RunSeries {
     /// The nominal cost over time, averaged in windows of `window_s` (the raw series jumps
     /// with every iteration's noise).
     pub fn cost_windows(&self, window_s: f64) -> Vec<(f64, f64)> {
-        let mut out = Vec::new();
-        let (mut sum, mut n, mut start, mut last) = (0.0, 0usize, None, 0.0);
-        for p in self.planner.iter().filter(|p| p.cost_nominal.is_finite()) {
-            let s = *start.get_or_insert(p.t);
-            sum += p.cost_nominal;
-            n += 1;
-            last = p.t;
-            if p.t - s >= window_s {
-                out.push((0.5 * (s + p.t), sum / n as f64));
-                (sum, n, start) = (0.0, 0, None);
-            }
-        }
-        if let Some(s) = start.filter(|_| n > 0) {
-            out.push((0.5 * (s + last), sum / n as f64));
-        }
-        out
+        let cost: Vec<(f64, f64)> = self.planner.iter().map(|p| (p.t, p.cost_nominal)).collect();
+        window_means(&cost, window_s)
     }
+}
+
+/// The finite values of `points` (time order) averaged in consecutive windows of `window_s`,
+/// each placed at the middle of its first and last point.
+pub fn window_means(points: &[(f64, f64)], window_s: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let (mut sum, mut n, mut start, mut last) = (0.0, 0usize, None, 0.0);
+    for &(t, v) in points.iter().filter(|p| p.1.is_finite()) {
+        let s = *start.get_or_insert(t);
+        sum += v;
+        n += 1;
+        last = t;
+        if t - s >= window_s {
+            out.push((0.5 * (s + t), sum / n as f64));
+            (sum, n, start) = (0.0, 0, None);
+        }
+    }
+    if let Some(s) = start.filter(|_| n > 0) {
+        out.push((0.5 * (s + last), sum / n as f64));
+    }
+    out
 }

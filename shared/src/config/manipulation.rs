@@ -29,12 +29,51 @@ impl ManipulationModelKind {
     }
 }
 
+/// How the rapier rollout model represents the hand's collision geometry (paper Table I and
+/// Fig. 8: the collision shape sets the planner's rate, most of all in contact). The reduced
+/// model always uses capsules.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum HandShapeKind {
+    /// The hook as the robot description models it: its primitives (finger and hook, two
+    /// boxes).
+    #[default]
+    Boxes,
+    /// Each primitive as the capsule along its long side (rounded primitives, the reduced
+    /// model's contact geometry).
+    Capsules,
+    /// One convex hull around the hand's triangle mesh: one shape, but it fills the hook's
+    /// gap (the convex hull of a mesh).
+    Hull,
+    /// The hand's triangle mesh itself (every primitive's surface as a CAD export would
+    /// tessellate it, 8 x 8 quads a face): what a mesh-based description collides with.
+    Mesh,
+}
+
+impl HandShapeKind {
+    /// Every kind, in the order the experiments compare them.
+    pub const ALL: [Self; 4] = [Self::Mesh, Self::Hull, Self::Boxes, Self::Capsules];
+
+    /// Name used in reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Boxes => "boxes",
+            Self::Capsules => "capsules",
+            Self::Hull => "hull",
+            Self::Mesh => "mesh",
+        }
+    }
+}
+
 /// `[manipulation]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ManipulationConfig {
     /// Rollout model. Default `"reduced"`.
     pub model: ManipulationModelKind,
+    /// The hand's collision geometry in the rapier rollout model: `"boxes"`, `"capsules"`,
+    /// `"hull"` or `"mesh"`. Default `"boxes"`.
+    pub hand_shape: HandShapeKind,
     /// Reaching: translation tracking weight of the (pre-)grasp frame. Default 100.
     pub reach_w_lin: f64,
     /// Reaching: rotation tracking weight. Default 10.
@@ -115,6 +154,7 @@ impl Default for ManipulationConfig {
     fn default() -> Self {
         Self {
             model: ManipulationModelKind::Reduced,
+            hand_shape: HandShapeKind::Boxes,
             reach_w_lin: 100.0,
             reach_w_ang: 10.0,
             manip_w_lin: 100.0,

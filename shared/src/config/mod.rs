@@ -11,7 +11,7 @@ mod sections;
 
 pub use error::ConfigError;
 pub use hardware::{BaseDriverKind, HardwareConfig};
-pub use manipulation::{ManipulationConfig, ManipulationModelKind};
+pub use manipulation::{HandShapeKind, ManipulationConfig, ManipulationModelKind};
 pub use object::{object_catalogue, ObjectConfig, ObjectKind, OBJECTS_TOML};
 pub use planner::{KinematicConfig, MppiParams, ParamsError, ReachConfig};
 pub use sections::{RobotConfig, SimConfig, SimModel, TrackerConfig};
