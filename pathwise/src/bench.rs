@@ -204,15 +204,108 @@ fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
     Ok(0)
 }
 
-fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
+/// The reach problem `pathwise bench rollouts --model kinematic` and the criterion benches
+/// time: the kinematic configuration's robot at its start pose, a target 1 m ahead and to the
+/// left, pointing down (base and arm both have to move).
+pub struct ReachProblem {
+    /// `config/kinematic.toml`.
+    pub cfg: pathwise_shared::config::PathwiseConfig,
+    /// The rollout model.
+    pub model: pathwise_controller::kinematic::KinematicManipulator,
+    /// The start state.
+    pub x0: pathwise_controller::kinematic::KinematicState,
+    /// The cost.
+    pub cost: pathwise_controller::reach::ReachTaskCost,
+}
+
+/// See [`ReachProblem`].
+pub fn reach_problem() -> Result<ReachProblem, String> {
     use pathwise_controller::kinematic::KinematicManipulator;
-    use pathwise_controller::manipulation::{
-        in_contact_configuration, ManipulationCost, Phase, RapierManipulation,
-    };
-    use pathwise_controller::process::ManipulationProblem;
     use pathwise_controller::reach::ReachTaskCost;
+    use pathwise_shared::config::PathwiseConfig;
+    let err = |e: &dyn std::fmt::Display| e.to_string();
+    let cfg = PathwiseConfig::from_toml_str(
+        crate::sim_reach::KINEMATIC_TOML,
+        "config/kinematic.toml".as_ref(),
+    )
+    .map_err(|e| err(&e))?;
+    let desc = cfg.robot_description().map_err(|e| err(&e))?;
+    let model = KinematicManipulator::new(&desc, &cfg.kinematic).map_err(|e| err(&e))?;
+    let mut cost = ReachTaskCost::new(&cfg.reach, &model);
+    cost.set_target([1.2, 0.6, 0.6], [1.0, 0.0, 0.0, 0.0]);
+    let x0 = model.state([0.0; 3], &cfg.robot.start_q[3..]);
+    Ok(ReachProblem {
+        cfg,
+        model,
+        x0,
+        cost,
+    })
+}
+
+/// The manipulation problem `pathwise bench rollouts --model reduced|rapier` and the
+/// criterion benches time: the default configuration with `object`, the robot in contact
+/// with the handle and the object a third of the way open, the manipulate phase's cost.
+pub struct ManipulationBenchProblem {
+    /// The default configuration with `object`.
+    pub cfg: pathwise_shared::config::PathwiseConfig,
+    /// The reduced rollout model (the rapier model is built from it).
+    pub reduced: pathwise_controller::manipulation::ReducedManipulation,
+    /// The start state, in contact.
+    pub x0: pathwise_controller::manipulation::ManipulationState,
+    /// The manipulate phase's cost.
+    pub cost: pathwise_controller::manipulation::ManipulationCost,
+    /// The object's configuration at the start.
+    pub object_q: f64,
+    /// The deepest hand contact at the start (m, > 0 in contact).
+    pub start_contact_depth_m: f64,
+}
+
+/// See [`ManipulationBenchProblem`].
+pub fn manipulation_problem(object: &str) -> Result<ManipulationBenchProblem, String> {
+    use pathwise_controller::kinematic::KinematicManipulator;
+    use pathwise_controller::manipulation::{in_contact_configuration, ManipulationCost, Phase};
+    use pathwise_controller::process::ManipulationProblem;
     use pathwise_shared::config::{object_catalogue, PathwiseConfig};
     use pathwise_shared::model::SerialChain;
+    let err = |e: &dyn std::fmt::Display| e.to_string();
+    let mut cfg = PathwiseConfig::default();
+    let cat = object_catalogue(None).map_err(|e| err(&e))?;
+    cfg.sim.object = cat
+        .into_iter()
+        .find(|o| o.name == object)
+        .ok_or_else(|| format!("--object {object}: not in the catalogue"))?;
+    let desc = cfg.robot_description().map_err(|e| err(&e))?;
+    let robot = KinematicManipulator::holonomic(&desc, &cfg.kinematic).map_err(|e| err(&e))?;
+    let reduced =
+        ManipulationProblem::reduced_model(&cfg, &desc, robot.clone()).map_err(|e| err(&e))?;
+    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
+        .map_err(|e| err(&e))?;
+    let o = &reduced.object;
+    let oq = o.limits[0] + (o.target - o.limits[0]) / 3.0;
+    let q = in_contact_configuration(&chain, &cfg.robot.start_q, o, oq)
+        .ok_or("no configuration reaches the handle of this object")?;
+    let x0 = reduced.state(robot.state([q[0], q[1], q[2]], &q[3..]), oq, 0.0);
+    let mut depth = f64::NEG_INFINITY;
+    reduced.contacts(&x0.robot.ee, &o.motion(oq), |c| depth = depth.max(c.depth));
+    let mut cost = ManipulationCost::new(
+        &cfg.manipulation,
+        o.clone(),
+        &robot,
+        &cfg.robot.start_q[3..],
+    );
+    cost.phase = Phase::Manipulate;
+    Ok(ManipulationBenchProblem {
+        cfg,
+        reduced,
+        x0,
+        cost,
+        object_q: oq,
+        start_contact_depth_m: depth,
+    })
+}
+
+fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
+    use pathwise_controller::manipulation::RapierManipulation;
     let err = |e: &dyn std::fmt::Display| e.to_string();
     let kinematic = a.model == "kinematic";
     if !["kinematic", "reduced", "rapier"].contains(&a.model.as_str()) {
@@ -221,60 +314,27 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
             a.model
         ));
     }
-    let mut cfg = if kinematic {
-        PathwiseConfig::from_toml_str(
-            crate::sim_reach::KINEMATIC_TOML,
-            "config/kinematic.toml".as_ref(),
-        )
-        .map_err(|e| err(&e))?
-    } else {
-        PathwiseConfig::default()
-    };
-    let mut params = cfg.planner.clone();
-    params.rollouts = a.rollouts;
-    params.threads = a.threads;
-    params.horizon_s = a.horizon_steps as f64 * params.dt;
-    let desc = cfg.robot_description().map_err(|e| err(&e))?;
     let mut extra = json!({});
     let (times, stages) = if kinematic {
-        let model = KinematicManipulator::new(&desc, &cfg.kinematic).map_err(|e| err(&e))?;
-        let mut cost = ReachTaskCost::new(&cfg.reach, &model);
-        // a target 1 m ahead and to the left, pointing down: base and arm both have to move
-        cost.set_target([1.2, 0.6, 0.6], [1.0, 0.0, 0.0, 0.0]);
-        let x0 = model.state([0.0; 3], &cfg.robot.start_q[3..]);
-        time_iterations(params, model, x0, cost, a.seconds)?
+        let p = reach_problem()?;
+        let mut params = p.cfg.planner.clone();
+        params.rollouts = a.rollouts;
+        params.threads = a.threads;
+        params.horizon_s = a.horizon_steps as f64 * params.dt;
+        time_iterations(params, p.model, p.x0, p.cost, a.seconds)?
     } else {
-        let cat = object_catalogue(None).map_err(|e| err(&e))?;
-        cfg.sim.object = cat
-            .into_iter()
-            .find(|o| o.name == a.object)
-            .ok_or_else(|| format!("--object {}: not in the catalogue", a.object))?;
-        let robot = KinematicManipulator::holonomic(&desc, &cfg.kinematic).map_err(|e| err(&e))?;
-        let reduced =
-            ManipulationProblem::reduced_model(&cfg, &desc, robot.clone()).map_err(|e| err(&e))?;
-        // from a state in contact with the handle, the object a third of the way open
-        let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
-            .map_err(|e| err(&e))?;
-        let o = &reduced.object;
-        let oq = o.limits[0] + (o.target - o.limits[0]) / 3.0;
-        let q = in_contact_configuration(&chain, &cfg.robot.start_q, o, oq)
-            .ok_or("no configuration reaches the handle of this object")?;
-        let x0 = reduced.state(robot.state([q[0], q[1], q[2]], &q[3..]), oq, 0.0);
-        let mut depth = f64::NEG_INFINITY;
-        reduced.contacts(&x0.robot.ee, &o.motion(oq), |c| depth = depth.max(c.depth));
-        extra = json!({"object": a.object, "object_q": oq, "start_contact_depth_m": depth});
-        let mut cost = ManipulationCost::new(
-            &cfg.manipulation,
-            o.clone(),
-            &robot,
-            &cfg.robot.start_q[3..],
-        );
-        cost.phase = Phase::Manipulate;
+        let p = manipulation_problem(&a.object)?;
+        let mut params = p.cfg.planner.clone();
+        params.rollouts = a.rollouts;
+        params.threads = a.threads;
+        params.horizon_s = a.horizon_steps as f64 * params.dt;
+        extra = json!({"object": a.object, "object_q": p.object_q,
+                       "start_contact_depth_m": p.start_contact_depth_m});
         if a.model == "reduced" {
-            time_iterations(params, reduced, x0, cost, a.seconds)?
+            time_iterations(params, p.reduced, p.x0, p.cost, a.seconds)?
         } else {
-            let rapier = RapierManipulation::new(&reduced, &cfg).map_err(|e| err(&e))?;
-            time_iterations(params, rapier, x0, cost, a.seconds)?
+            let rapier = RapierManipulation::new(&p.reduced, &p.cfg).map_err(|e| err(&e))?;
+            time_iterations(params, rapier, p.x0, p.cost, a.seconds)?
         }
     };
     let stage_median = |i: usize| {
