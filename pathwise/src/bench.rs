@@ -59,7 +59,8 @@ pub struct TrackerBenchArgs {
     /// Seconds of tracker operation.
     #[arg(long, default_value_t = 30.0)]
     pub seconds: f64,
-    /// Seconds of the bare loop measured first, for comparison (0 to skip).
+    /// Seconds of the bare loop, half before and half after the stack, for comparison (0 to
+    /// skip).
     #[arg(long, default_value_t = 10.0)]
     pub baseline_seconds: f64,
     /// Load processes (default: one per core).
@@ -96,6 +97,59 @@ pub fn run(cmd: &BenchCommand) -> Result<i32, String> {
     }
 }
 
+/// What the bare absolute-deadline loop measured.
+struct BareLoop {
+    fifo: bool,
+    lateness_us: [f64; 4],
+    overruns: u64,
+    ticks: u64,
+}
+
+impl BareLoop {
+    fn json(&self) -> serde_json::Value {
+        let s = self.lateness_us;
+        json!({
+            "sched": if self.fifo { "fifo" } else { "other" },
+            "ticks": self.ticks,
+            "lateness_us": {"p50": s[0], "p99": s[1], "p999": s[2], "max": s[3]},
+            "overruns": self.overruns,
+        })
+    }
+}
+
+/// A 1 kHz loop of absolute-deadline sleeps and nothing else, at SCHED_FIFO `priority` on
+/// `core`, for `seconds`, on a thread of its own.
+fn bare_loop(priority: i32, core: usize, seconds: f64) -> Result<BareLoop, String> {
+    std::thread::spawn(move || {
+        let grant = pathwise_shared::rt::make_realtime(priority, Some(core));
+        let hist = AtomicHistogram::new(1.0, 20_000);
+        let period = 1_000_000;
+        let mut next = monotonic_ns() + period;
+        let end = next + (seconds * 1e9) as i64;
+        let mut overruns = 0u64;
+        while next < end {
+            sleep_until_ns(next);
+            let wake = monotonic_ns();
+            hist.record((wake - next) as f64 * 1e-3);
+            next += period;
+            // missed slots, counted and skipped as the tracker's loop does
+            if wake > next {
+                let missed = (wake - next) / period + 1;
+                overruns += missed as u64;
+                next += missed * period;
+            }
+        }
+        BareLoop {
+            fifo: grant.fifo,
+            lateness_us: hist.summary(),
+            overruns,
+            ticks: hist.count(),
+        }
+    })
+    .join()
+    .map_err(|_| "the bare loop panicked".to_string())
+}
+
 fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let n_load = a.load.unwrap_or_else(|| {
@@ -114,34 +168,12 @@ fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
         })
         .collect::<Result<_, _>>()?;
     std::thread::sleep(std::time::Duration::from_millis(500));
-    // 1. the bare loop: absolute-deadline sleeps, nothing else
-    let baseline = if a.baseline_seconds > 0.0 {
-        let h = std::thread::spawn({
-            let (prio, core, secs) = (a.priority, a.core, a.baseline_seconds);
-            move || {
-                let grant = pathwise_shared::rt::make_realtime(prio, Some(core));
-                let hist = AtomicHistogram::new(1.0, 20_000);
-                let period = 1_000_000;
-                let mut next = monotonic_ns() + period;
-                let end = next + (secs * 1e9) as i64;
-                let mut overruns = 0u64;
-                while next < end {
-                    sleep_until_ns(next);
-                    let wake = monotonic_ns();
-                    hist.record((wake - next) as f64 * 1e-3);
-                    next += period;
-                    if wake > next {
-                        overruns += 1;
-                        next = wake + period;
-                    }
-                }
-                (grant.fifo, hist.summary(), overruns, hist.count())
-            }
-        });
-        Some(h.join().map_err(|_| "baseline loop panicked")?)
-    } else {
-        None
-    };
+    // 1. the bare loop: absolute-deadline sleeps, nothing else; half of its time before the
+    // stack and half after, so a host whose noise drifts during the bench shows in the two
+    let half = a.baseline_seconds / 2.0;
+    let before = (half > 0.0)
+        .then(|| bare_loop(a.priority, a.core, half))
+        .transpose()?;
     // 2. the real stack on the realtime clock: simbridge, lowlevel, plan tool
     let dir = std::env::temp_dir().join(format!("pathwise-bench-{}", std::process::id()));
     let cfg_path = dir.join("bench.toml");
@@ -173,6 +205,9 @@ fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
         "sine".into(),
     ];
     let outcome = run_stack(&mut opts, controller, &mut Nothing);
+    let after = (half > 0.0)
+        .then(|| bare_loop(a.priority, a.core, half))
+        .transpose()?;
     for l in load.iter_mut() {
         let _ = l.kill();
         let _ = l.wait();
@@ -192,12 +227,8 @@ fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
             "compute_us": t.compute_us,
             "overruns": t.overruns,
         },
-        "baseline_loop": baseline.map(|(fifo, s, overruns, n)| json!({
-            "sched": if fifo { "fifo" } else { "other" },
-            "ticks": n,
-            "lateness_us": {"p50": s[0], "p99": s[1], "p999": s[2], "max": s[3]},
-            "overruns": overruns,
-        })),
+        "baseline_loop_before": before.as_ref().map(BareLoop::json),
+        "baseline_loop_after": after.as_ref().map(BareLoop::json),
     });
     println!("{}", serde_json::to_string(&out).expect("serialises"));
     let _ = std::fs::remove_dir_all(&dir);

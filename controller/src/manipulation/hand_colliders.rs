@@ -1,8 +1,8 @@
 //! The hand's colliders in the rapier rollout model, in one of four representations
 //! ([`HandShapeKind`], paper Table I / Fig. 8): the description's primitives (the hook as two
 //! boxes), capsules, the convex hull of the hand's mesh, or the mesh itself. The mesh is every
-//! box's surface tessellated into `MESH_QUADS` x `MESH_QUADS` quads a face (768 triangles a
-//! box), as a CAD export would give it; shapes other than boxes keep their primitive in the
+//! box's surface tessellated into `MESH_QUADS` x `MESH_QUADS` quads a face (192 triangles a
+//! box), as a coarse CAD export would give it; shapes other than boxes keep their primitive in the
 //! mesh and hull forms (the RoyalPanda's hook is two boxes).
 
 use super::geometry::Capsule;
@@ -14,7 +14,7 @@ use pathwise_simbridge::world::{builder_rotation_fix, shape_collider};
 use rapier3d::prelude::*;
 
 /// Quads per box face edge in the mesh form.
-pub const MESH_QUADS: usize = 8;
+pub const MESH_QUADS: usize = 4;
 
 fn pose_of(origin: &Isometry3<f64>) -> Pose {
     let t = origin.translation.vector;

@@ -32,6 +32,10 @@ pub struct ExperimentsArgs {
     /// Seeds per variant (overrides the size's).
     #[arg(long)]
     pub seeds: Option<u64>,
+    /// Reuse the runs a previous invocation left in the output folder with the same
+    /// configuration, task and length; run only the missing ones.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// Every experiment, in the order `all` runs them.
@@ -69,7 +73,8 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
             reach_seconds: 60.0,
             reach_targets: None,
             door_seconds: 60.0,
-            shapes_seconds: 20.0,
+            shapes_seconds: 30.0,
+            shapes_seeds: 1,
             rollouts: vec![10, 25, 50, 100, 200, 400],
             objects,
             manipulation_object: "drawer".into(),
@@ -84,6 +89,7 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
                 reach_targets: Some(targets),
                 door_seconds: 5.0,
                 shapes_seconds: 1.5,
+                shapes_seeds: 1,
                 rollouts: vec![20, 100],
                 objects: vec!["drawer".into()],
                 manipulation_object: "drawer".into(),
@@ -96,6 +102,7 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
             return Err(format!("--seeds = {n}, allowed: 1 ..= 100"));
         }
         s.seeds = n;
+        s.shapes_seeds = n;
     }
     Ok(s)
 }
@@ -138,7 +145,7 @@ pub fn run(a: &ExperimentsArgs) -> Result<i32, String> {
         for p in planned {
             let label = format!("{}: {} seed {}", e.name(), p.variant, p.seed);
             bar.set_message(label.clone());
-            let result = runner::run(&p.spec);
+            let result = runner::run(&p.spec, a.resume);
             let line = match &result {
                 Ok(r) => format!(
                     "{label}: {} ({:.1} s wall)",

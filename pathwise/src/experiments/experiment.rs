@@ -1,8 +1,9 @@
 //! What every experiment has: a name, the runs it needs at a given size, and how it turns
 //! their results into a figure and a table.
 
-use super::runner::{RunResult, RunSpec};
+use super::runner::{RunResult, RunSpec, RunTask};
 use super::table::Table;
+use pathwise_shared::config::PathwiseConfig;
 use std::path::{Path, PathBuf};
 
 /// How big the experiments are.
@@ -16,9 +17,11 @@ pub struct Size {
     pub reach_targets: Option<PathBuf>,
     /// Simulated seconds of a door run.
     pub door_seconds: f64,
-    /// Simulated seconds of a run of the shapes experiment (the triangle-mesh hand plans at
-    /// a tenth of the rate of the others).
+    /// Simulated seconds of a run of the shapes experiment (in contact, the triangle-mesh
+    /// hand plans at a tenth of the rate of the others or less).
     pub shapes_seconds: f64,
+    /// Seeds of the shapes experiment.
+    pub shapes_seeds: u64,
     /// Rollout counts of the rollouts experiment.
     pub rollouts: Vec<usize>,
     /// Objects of the success experiment.
@@ -92,5 +95,34 @@ pub fn results_of<'a>(runs: &'a [FinishedRun], variant: &str) -> Vec<&'a RunResu
     of_variant(runs, variant)
         .into_iter()
         .filter_map(|r| r.ok())
+        .collect()
+}
+
+/// One run per seed (1..=`size.seeds`) of `variant`: `task` with `config` and the seed, for
+/// `seconds`, each in the folder `dir/<folder>-seed<k>`.
+pub fn seeded_runs(
+    size: &Size,
+    dir: &Path,
+    variant: &str,
+    folder: &str,
+    task: &RunTask,
+    config: &PathwiseConfig,
+    seconds: f64,
+) -> Vec<PlannedRun> {
+    (1..=size.seeds)
+        .map(|seed| {
+            let mut config = config.clone();
+            config.planner.seed = seed;
+            PlannedRun {
+                variant: variant.into(),
+                seed,
+                spec: RunSpec {
+                    dir: dir.join(format!("{folder}-seed{seed}")),
+                    task: task.clone(),
+                    config,
+                    seconds,
+                },
+            }
+        })
         .collect()
 }

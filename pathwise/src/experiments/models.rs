@@ -2,11 +2,13 @@
 //! reduced-order model and rapier3d (the paper's choice: the simulator itself in the rollouts)
 //! on the same door task, with the same rollouts and horizon.
 
-use super::experiment::{results_of, Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size};
-use super::runner::{door_config, RunSpec, RunTask};
+use super::experiment::{
+    results_of, seeded_runs, Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size,
+};
+use super::runner::{door_config, RunTask};
 use super::stats::median;
 use super::table::{num, Table};
-use crate::plots::{render, Bar, Panel, PanelContent};
+use crate::plots::{render, Bar, Panel};
 use pathwise_shared::config::ManipulationModelKind;
 use serde_json::json;
 use std::path::Path;
@@ -29,27 +31,18 @@ impl Experiment for Models {
     }
 
     fn plan(&self, size: &Size, dir: &Path) -> Vec<PlannedRun> {
-        let mut out = Vec::new();
-        for model in MODELS {
-            for seed in 1..=size.seeds {
+        let task = RunTask::Door {
+            object: size.manipulation_object.clone(),
+        };
+        MODELS
+            .iter()
+            .flat_map(|model| {
                 let mut config = door_config();
-                config.manipulation.model = model;
-                config.planner.seed = seed;
-                out.push(PlannedRun {
-                    variant: model.as_str().into(),
-                    seed,
-                    spec: RunSpec {
-                        dir: dir.join(format!("{}-seed{seed}", model.as_str())),
-                        task: RunTask::Door {
-                            object: size.manipulation_object.clone(),
-                        },
-                        config,
-                        seconds: size.door_seconds,
-                    },
-                });
-            }
-        }
-        out
+                config.manipulation.model = *model;
+                let name = model.as_str();
+                seeded_runs(size, dir, name, name, &task, &config, size.door_seconds)
+            })
+            .collect()
     }
 
     fn summarise(
@@ -116,14 +109,7 @@ impl Experiment for Models {
                 num(throughput),
             ]);
         }
-        let bars = |title: &str, y: &str, b: Vec<Bar>| Panel {
-            title: title.into(),
-            x_label: "rollout model".into(),
-            y_label: y.into(),
-            log_y: false,
-            log_x: false,
-            content: PanelContent::Bars(b),
-        };
+        let bars = |title: &str, y: &str, b: Vec<Bar>| Panel::bars(title, "rollout model", y, b);
         let figure = dir.join("models.png");
         render(
             &figure,

@@ -3,8 +3,10 @@
 //! (the kinematic non-holonomic robot) and on object manipulation (the dynamic 10-DOF robot
 //! opening an object through contact), cost over time as mean +- std over seeds.
 
-use super::experiment::{results_of, Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size};
-use super::runner::{door_config, reach_config, RunSpec, RunTask};
+use super::experiment::{
+    results_of, seeded_runs, Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size,
+};
+use super::runner::{door_config, reach_config, RunTask};
 use super::stats::{grid, mean_band, mean_std};
 use super::table::{mean_pm, num, Table};
 use crate::plots::{render, Panel, Series};
@@ -49,25 +51,16 @@ impl Experiment for Momentum {
         let mut out = Vec::new();
         for (task, run_task, seconds) in tasks(size) {
             for (variant, alpha, beta) in VARIANTS {
-                for seed in 1..=size.seeds {
-                    let mut config = match run_task {
-                        RunTask::Reach { .. } => reach_config(),
-                        RunTask::Door { .. } => door_config(),
-                    };
-                    config.planner.alpha = alpha;
-                    config.planner.beta = beta;
-                    config.planner.seed = seed;
-                    out.push(PlannedRun {
-                        variant: format!("{task}/{variant}"),
-                        seed,
-                        spec: RunSpec {
-                            dir: dir.join(format!("{task}-{variant}-seed{seed}")),
-                            task: run_task.clone(),
-                            config,
-                            seconds,
-                        },
-                    });
-                }
+                let mut config = match run_task {
+                    RunTask::Reach { .. } => reach_config(),
+                    RunTask::Door { .. } => door_config(),
+                };
+                config.planner.alpha = alpha;
+                config.planner.beta = beta;
+                let (key, folder) = (format!("{task}/{variant}"), format!("{task}-{variant}"));
+                out.extend(seeded_runs(
+                    size, dir, &key, &folder, &run_task, &config, seconds,
+                ));
             }
         }
         out

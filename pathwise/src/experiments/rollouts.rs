@@ -1,8 +1,10 @@
 //! Average cost as a function of the number of rollouts (paper Fig. 6), on the reach task of
 //! the mobile manipulator on a non-holonomic base, with the planner rate each count costs.
 
-use super::experiment::{results_of, Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size};
-use super::runner::{reach_config, RunSpec, RunTask};
+use super::experiment::{
+    results_of, seeded_runs, Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size,
+};
+use super::runner::{reach_config, RunTask};
 use super::stats::{mean_std, median};
 use super::table::{mean_pm, num, Table};
 use crate::plots::{render, Panel, Series};
@@ -22,27 +24,26 @@ impl Experiment for Rollouts {
     }
 
     fn plan(&self, size: &Size, dir: &Path) -> Vec<PlannedRun> {
-        let mut out = Vec::new();
-        for &n in &size.rollouts {
-            for seed in 1..=size.seeds {
+        let task = RunTask::Reach {
+            targets: size.reach_targets.clone(),
+        };
+        size.rollouts
+            .iter()
+            .flat_map(|&n| {
                 let mut config = reach_config();
                 config.planner.rollouts = n;
-                config.planner.seed = seed;
-                out.push(PlannedRun {
-                    variant: n.to_string(),
-                    seed,
-                    spec: RunSpec {
-                        dir: dir.join(format!("rollouts{n}-seed{seed}")),
-                        task: RunTask::Reach {
-                            targets: size.reach_targets.clone(),
-                        },
-                        config,
-                        seconds: size.reach_seconds,
-                    },
-                });
-            }
-        }
-        out
+                let (variant, folder) = (n.to_string(), format!("rollouts{n}"));
+                seeded_runs(
+                    size,
+                    dir,
+                    &variant,
+                    &folder,
+                    &task,
+                    &config,
+                    size.reach_seconds,
+                )
+            })
+            .collect()
     }
 
     fn summarise(

@@ -88,15 +88,24 @@ impl RunResult {
     }
 }
 
-/// Runs `spec` to its end with this binary; its output goes to `dir/run.log`.
-pub fn run(spec: &RunSpec) -> Result<RunResult, String> {
+/// Runs `spec` to its end with this binary; its output goes to `dir/run.log`. With `resume`,
+/// a folder that already holds a report of a run of the same configuration, task and length
+/// is read instead of run again (an interrupted `experiments` continues where it stopped).
+pub fn run(spec: &RunSpec, resume: bool) -> Result<RunResult, String> {
     std::fs::create_dir_all(&spec.dir)
         .map_err(|e| format!("cannot create {}: {e}", spec.dir.display()))?;
     let config = spec.dir.join("config.toml");
     let text = toml::to_string(&spec.config)
         .map_err(|e| format!("cannot write the run's configuration: {e}"))?;
-    std::fs::write(&config, text).map_err(|e| format!("{}: {e}", config.display()))?;
     let report = spec.dir.join("report.json");
+    let what = spec.dir.join("run.txt");
+    let what_text = format!("{:?}, {} s\n", spec.task, spec.seconds);
+    let same = |p: &Path, t: &str| std::fs::read_to_string(p).is_ok_and(|old| old == t);
+    if resume && report.exists() && same(&config, &text) && same(&what, &what_text) {
+        return read_result(&report, None);
+    }
+    std::fs::write(&config, text).map_err(|e| format!("{}: {e}", config.display()))?;
+    std::fs::write(&what, what_text).map_err(|e| format!("{}: {e}", what.display()))?;
     let _ = std::fs::remove_file(&report);
     let exe = std::env::current_exe().map_err(|e| format!("cannot find this binary: {e}"))?;
     let mut cmd = Command::new(exe);
@@ -126,20 +135,26 @@ pub fn run(spec: &RunSpec) -> Result<RunResult, String> {
         .stderr(log2)
         .status()
         .map_err(|e| format!("cannot start the run in {}: {e}", spec.dir.display()))?;
-    let exit_code = status.code().unwrap_or(-1);
-    let text = std::fs::read_to_string(&report).map_err(|e| {
+    read_result(&report, Some(status.code().unwrap_or(-1)))
+}
+
+/// The result a run left in `report` (its exit code when it was just run).
+fn read_result(report: &Path, exit_code: Option<i32>) -> Result<RunResult, String> {
+    let dir = report.parent().unwrap_or(Path::new("."));
+    let text = std::fs::read_to_string(report).map_err(|e| {
         format!(
-            "the run in {} wrote no report (exit code {exit_code}; see run.log): {e}",
-            spec.dir.display()
+            "the run in {} wrote no report (exit code {exit_code:?}; see run.log): {e}",
+            dir.display()
         )
     })?;
     let report: Value =
-        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", report.display()))?;
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", dir.display()))?;
     let recording = report["artifacts"]["recording"]
         .as_str()
         .map(PathBuf::from)
-        .ok_or_else(|| format!("{}: no recording in the report", spec.dir.display()))?;
+        .ok_or_else(|| format!("{}: no recording in the report", dir.display()))?;
     let series = RunSeries::read(&recording)?;
+    let exit_code = exit_code.unwrap_or(if report["success"] == true { 0 } else { 1 });
     Ok(RunResult {
         report,
         series,

@@ -3,8 +3,10 @@
 //! the convex hull of that mesh, as the hook's primitives (two boxes) and as capsules, the
 //! paper's 20 rollouts, 1 s horizon and 0.015 s step (our defaults).
 
-use super::experiment::{results_of, Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size};
-use super::runner::{door_config, RunSpec, RunTask};
+use super::experiment::{
+    results_of, seeded_runs, Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size,
+};
+use super::runner::{door_config, RunTask};
 use super::stats::{grid, mean_band, mean_std};
 use super::table::{mean_pm, num, Table};
 use crate::plots::{render, window_means, Panel, Series};
@@ -28,28 +30,23 @@ impl Experiment for Shapes {
     }
 
     fn plan(&self, size: &Size, dir: &Path) -> Vec<PlannedRun> {
-        let mut out = Vec::new();
-        for shape in HandShapeKind::ALL {
-            for seed in 1..=size.seeds {
+        let task = RunTask::Door {
+            object: OBJECT.into(),
+        };
+        HandShapeKind::ALL
+            .iter()
+            .flat_map(|shape| {
                 let mut config = door_config();
                 config.manipulation.model = ManipulationModelKind::Rapier;
-                config.manipulation.hand_shape = shape;
-                config.planner.seed = seed;
-                out.push(PlannedRun {
-                    variant: shape.as_str().into(),
-                    seed,
-                    spec: RunSpec {
-                        dir: dir.join(format!("{}-seed{seed}", shape.as_str())),
-                        task: RunTask::Door {
-                            object: OBJECT.into(),
-                        },
-                        config,
-                        seconds: size.shapes_seconds,
-                    },
-                });
-            }
-        }
-        out
+                config.manipulation.hand_shape = *shape;
+                let name = shape.as_str();
+                let size = Size {
+                    seeds: size.shapes_seeds,
+                    ..size.clone()
+                };
+                seeded_runs(&size, dir, name, name, &task, &config, size.shapes_seconds)
+            })
+            .collect()
     }
 
     fn summarise(
@@ -131,7 +128,7 @@ impl Experiment for Shapes {
                  (`manipulation.model = \"rapier\"`) and each `manipulation.hand_shape`, {} \
                  seed(s), at most {} s simulated. Rate in contact: iterations of the \
                  manipulate phase.",
-                size.seeds, size.shapes_seconds
+                size.shapes_seeds, size.shapes_seconds
             ),
         })
     }

@@ -30,16 +30,28 @@ pub fn median(values: &[f64]) -> f64 {
     }
 }
 
+/// How long after its last point a series still counts (s): a run that ended (its task
+/// done) leaves the mean instead of holding its last value.
+pub const HOLD_S: f64 = 0.5;
+
 /// The value of the step series `points` (time order) at each grid time: the newest point
-/// at or before it, NaN before the first.
+/// at or before it; NaN before the first and more than [`HOLD_S`] after the last.
 pub fn sample_at(points: &[(f64, f64)], grid: &[f64]) -> Vec<f64> {
     let mut out = Vec::with_capacity(grid.len());
     let mut i = 0;
+    let end = points
+        .last()
+        .map(|p| p.0 + HOLD_S)
+        .unwrap_or(f64::NEG_INFINITY);
     for &t in grid {
         while i < points.len() && points[i].0 <= t {
             i += 1;
         }
-        out.push(if i == 0 { f64::NAN } else { points[i - 1].1 });
+        out.push(if i == 0 || t > end {
+            f64::NAN
+        } else {
+            points[i - 1].1
+        });
     }
     out
 }
@@ -87,10 +99,11 @@ mod tests {
     #[test]
     fn a_step_series_is_sampled_at_its_newest_point() {
         let p = [(0.5, 1.0), (1.0, 2.0), (2.0, 3.0)];
-        let v = sample_at(&p, &[0.0, 0.5, 0.9, 1.5, 3.0]);
+        let v = sample_at(&p, &[0.0, 0.5, 0.9, 1.5, 2.4, 3.0]);
         assert!(v[0].is_nan());
-        assert_eq!(&v[1..], &[1.0, 1.0, 2.0, 3.0]);
-        let (line, band) = mean_band(&[p.to_vec(), vec![(0.0, 3.0)]], &[0.0, 1.0]);
+        assert_eq!(&v[1..5], &[1.0, 1.0, 2.0, 3.0]);
+        assert!(v[5].is_nan(), "the run ended at 2 s");
+        let (line, band) = mean_band(&[p.to_vec(), vec![(0.0, 3.0), (1.0, 3.0)]], &[0.0, 1.0]);
         assert_eq!(line, vec![(0.0, 3.0), (1.0, 2.5)]);
         assert!(band[1].1 < 2.5 && band[1].2 > 2.5);
     }

@@ -1,11 +1,13 @@
 //! Success rate and time to success per object over seeds: `sim door` on every object of the
 //! catalogue from the configured start pose; the seed varies the planner's noise.
 
-use super::experiment::{results_of, Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size};
-use super::runner::{door_config, RunSpec, RunTask};
+use super::experiment::{
+    results_of, seeded_runs, Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size,
+};
+use super::runner::{door_config, RunTask};
 use super::stats::{mean_std, median};
 use super::table::{mean_pm, num, Table};
-use crate::plots::{render, Bar, Panel, PanelContent};
+use crate::plots::{render, Bar, Panel};
 use serde_json::json;
 use std::path::Path;
 
@@ -22,26 +24,16 @@ impl Experiment for Success {
     }
 
     fn plan(&self, size: &Size, dir: &Path) -> Vec<PlannedRun> {
-        let mut out = Vec::new();
-        for object in &size.objects {
-            for seed in 1..=size.seeds {
-                let mut config = door_config();
-                config.planner.seed = seed;
-                out.push(PlannedRun {
-                    variant: object.clone(),
-                    seed,
-                    spec: RunSpec {
-                        dir: dir.join(format!("{object}-seed{seed}")),
-                        task: RunTask::Door {
-                            object: object.clone(),
-                        },
-                        config,
-                        seconds: size.door_seconds,
-                    },
-                });
-            }
-        }
-        out
+        let config = door_config();
+        size.objects
+            .iter()
+            .flat_map(|object| {
+                let task = RunTask::Door {
+                    object: object.clone(),
+                };
+                seeded_runs(size, dir, object, object, &task, &config, size.door_seconds)
+            })
+            .collect()
     }
 
     fn summarise(
@@ -93,14 +85,7 @@ impl Experiment for Success {
                 num(hz),
             ]);
         }
-        let bars = |title: &str, y: &str, b: Vec<Bar>| Panel {
-            title: title.into(),
-            x_label: "object".into(),
-            y_label: y.into(),
-            log_y: false,
-            log_x: false,
-            content: PanelContent::Bars(b),
-        };
+        let bars = |title: &str, y: &str, b: Vec<Bar>| Panel::bars(title, "object", y, b);
         let figure = dir.join("success.png");
         render(
             &figure,

@@ -88,6 +88,18 @@ impl Panel {
         }
     }
 
+    /// A panel of bars over categories.
+    pub fn bars(title: &str, x_label: &str, y_label: &str, bars: Vec<Bar>) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            log_y: false,
+            log_x: false,
+            content: PanelContent::Bars(bars),
+        }
+    }
+
     /// The same panel with a logarithmic y axis.
     pub fn with_log_y(mut self) -> Self {
         self.log_y = true;
@@ -141,6 +153,22 @@ fn span(values: impl Iterator<Item = f64>, from_zero: bool) -> (f64, f64) {
     }
     let m = 0.05 * (hi - lo);
     (if from_zero && lo == 0.0 { 0.0 } else { lo - m }, hi + m)
+}
+
+/// The label of the log10 axis coordinate `v`: 10^v with three significant digits.
+fn pow10_label(v: f64) -> String {
+    let x = 10f64.powf(v);
+    if (0.01..1e5).contains(&x) {
+        let digits = (2 - x.log10().floor() as i32).max(0) as usize;
+        let s = format!("{x:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{x:.2e}")
+    }
 }
 
 /// The plotted coordinate of `y` on a linear (`log` false) or log10 axis.
@@ -214,7 +242,7 @@ fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
         .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)?;
     let y_fmt = |v: &f64| {
         if log_y {
-            format!("1e{v:.1}")
+            pow10_label(*v)
         } else {
             format!("{v:.3}")
                 .trim_end_matches('0')
@@ -224,7 +252,7 @@ fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
     };
     let x_fmt = |v: &f64| {
         if log_x {
-            format!("1e{v:.1}")
+            pow10_label(*v)
         } else if labels.is_empty() {
             format!("{v:.2}")
                 .trim_end_matches('0')
@@ -328,4 +356,19 @@ fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pow10_label;
+
+    #[test]
+    fn log_axis_labels_are_the_values_with_three_significant_digits() {
+        assert_eq!(pow10_label(0.0), "1");
+        assert_eq!(pow10_label(2.0), "100");
+        assert_eq!(pow10_label(1.4), "25.1");
+        assert_eq!(pow10_label(3.5), "3162");
+        assert_eq!(pow10_label(-1.0), "0.1");
+        assert_eq!(pow10_label(6.0), "1.00e6");
+    }
 }

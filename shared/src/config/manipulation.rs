@@ -45,8 +45,8 @@ pub enum HandShapeKind {
     /// One convex hull around the hand's triangle mesh: one shape, but it fills the hook's
     /// gap (the convex hull of a mesh).
     Hull,
-    /// The hand's triangle mesh itself (every primitive's surface as a CAD export would
-    /// tessellate it, 8 x 8 quads a face): what a mesh-based description collides with.
+    /// The hand's triangle mesh itself (every primitive's surface as a coarse CAD export
+    /// would tessellate it, 4 x 4 quads a face): what a mesh-based description collides with.
     Mesh,
 }
 
