@@ -6,6 +6,7 @@ use crate::faults::FaultKind;
 use crate::plan_tool::{pattern_value, Pattern, ProfileArgs};
 use crate::stack::{run_stack, Observer};
 use pathwise_lowlevel::tracker::{interpolate, Interpolated};
+use pathwise_shared::clock::ClockMode;
 use pathwise_shared::config::{config_path, PathwiseConfig};
 use pathwise_shared::model::SerialChain;
 use pathwise_shared::{Command, Plan, RobotState, MAX_DOF};
@@ -39,6 +40,10 @@ struct TrackObserver {
     /// (a restarted bridge).
     state_producer: u64,
     world_start_ns: Option<i64>,
+    /// The bridge's step on the simulated clock (ns): there a bridge's state `seq` is stamped
+    /// `(seq - 1)` steps after its first, so the first state of a new world is known exactly
+    /// even when the launcher's polling missed it. `None` on the realtime clock.
+    sim_step_ns: Option<i64>,
     /// Commands of the newest world that followed a plan from an older one.
     old_world_commands: u64,
 }
@@ -70,7 +75,12 @@ impl Observer for TrackObserver {
     fn observe(&mut self, t: f64, s: &RobotState, plan: Option<&Plan>) {
         if s.header.producer_id != self.state_producer {
             if self.state_producer != 0 {
-                self.world_start_ns = Some(s.header.stamp_ns);
+                // the tracker, in lock step, saw the new world's first state; the launcher may
+                // have seen a later one first, and would then count the commands of a plan
+                // stamped in between as following the old world
+                let missed = s.header.seq.saturating_sub(1) as i64;
+                let first = s.header.stamp_ns - self.sim_step_ns.map_or(0, |dt| missed * dt);
+                self.world_start_ns = Some(first);
             }
             self.state_producer = s.header.producer_id;
         }
@@ -181,6 +191,7 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
         limits: chain.limits.clone(),
         state_producer: 0,
         world_start_ns: None,
+        sim_step_ns: (opts.clock == ClockMode::Sim).then(|| (cfg.sim.dt * 1e9).round() as i64),
         old_world_commands: 0,
     };
     let mut controller = vec!["plan".to_string(), "publish".into()];

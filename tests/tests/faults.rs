@@ -106,6 +106,9 @@ fn a_restarted_bridge_is_a_new_world_where_no_older_plan_is_followed() {
     assert!(f(&r, "sim_seconds") >= 5.0, "{stderr}");
     assert!(f(task, "new_world_at_s") >= 1.6, "{task}");
     // the tracker saw the new world, and no command in it followed a plan of the old one
+    // (the new world starts at the new bridge's first state, which the launcher works out
+    // from the state's seq: its polling may first see a later state, and it then counted
+    // the commands of a new-world plan stamped in between, 3 of 8 runs, which failed CI)
     assert_eq!(f(&r, "lowlevel.world_changes"), 1.0);
     assert_eq!(f(task, "commands_on_older_world_plans"), 0.0, "{task}");
     // and tracked the plan again in the new world, within the stated tolerance
