@@ -1,5 +1,7 @@
 //! The paper's cost terms (eq. 25-29), each a unit over frames and joint values.
 
+mod rotation_angle;
 mod terms;
 
+pub use rotation_angle::{acos_fast, rotation_angle_from_trace};
 pub use terms::{JointLimitCost, ObstacleCost, ReachCost, Se3Tracking};

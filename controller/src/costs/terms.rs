@@ -23,7 +23,7 @@ impl Se3Tracking {
                 .sqrt();
         // trace(R*^T R) is the Frobenius inner product of the two matrices
         let tr: f64 = (0..9).map(|i| t.r[i] * f.r[i]).sum();
-        let angle = ((tr - 1.0) * 0.5).clamp(-1.0, 1.0).acos();
+        let angle = super::rotation_angle_from_trace(tr);
         (dp, angle)
     }
 

@@ -137,7 +137,7 @@ fn errors_either_roll(t: &Frame, f: &Frame) -> (f64, f64, f64) {
     // column-wise inner products: trace(R*^T R) = c0 + c1 + c2; turned: -c0 - c1 + c2
     let col = |j: usize| t.r[j] * f.r[j] + t.r[3 + j] * f.r[3 + j] + t.r[6 + j] * f.r[6 + j];
     let (c0, c1, c2) = (col(0), col(1), col(2));
-    let angle = |tr: f64| ((tr - 1.0) * 0.5).clamp(-1.0, 1.0).acos();
+    let angle = crate::costs::rotation_angle_from_trace;
     (dp, angle(c0 + c1 + c2), angle(-c0 - c1 + c2))
 }
 

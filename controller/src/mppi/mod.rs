@@ -11,4 +11,4 @@ pub use noise::RolloutNoise;
 pub use pathwise_shared::config::{MppiParams, ParamsError};
 pub use shift::shift_sequence;
 pub use solver::{IterationStats, Mppi, StageTimes};
-pub use weights::{adaptive_weights, momentum_update, momentum_update_part};
+pub use weights::{adaptive_weights, momentum_update};

@@ -2,7 +2,7 @@
 //! roll out in parallel, weigh with adaptive temperature, momentum update, smooth.
 
 use super::{
-    adaptive_weights, momentum_update_part, shift_sequence, MppiParams, RolloutNoise, SavitzkyGolay,
+    adaptive_weights, momentum_update, shift_sequence, MppiParams, RolloutNoise, SavitzkyGolay,
 };
 use crate::model::{Cost, Dynamics};
 use rayon::prelude::*;
@@ -40,6 +40,10 @@ pub struct IterationStats {
     pub rollout_steps: u64,
 }
 
+/// A worker's model and state, alone on its cache lines: the state is written every rollout
+/// step, and sharing a line with the next worker's model (read every step) made two threads
+/// barely faster than one.
+#[repr(align(128))]
 struct Worker<D: Dynamics> {
     model: D,
     x: Option<D::State>,
@@ -88,14 +92,20 @@ pub struct Mppi<D: Dynamics> {
     workers: PerThread<D>,
     u: Vec<f64>,
     z: Vec<f64>,
+    /// This iteration's K sampled (projected) sequences; the noise of sample k is v^k - u.
     v: Vec<f64>,
-    eps: Vec<f64>,
+    /// The previous iteration's samples (double-buffered with `v`): the cached best rollouts
+    /// are rows `cached[..cache_valid]` of it, so keeping them copies nothing.
+    v_prev: Vec<f64>,
     costs: Vec<f64>,
     modified: Vec<f64>,
     weights: Vec<f64>,
     order: Vec<usize>,
-    cache: Vec<f64>,
+    cached: Vec<usize>,
     cache_valid: usize,
+    /// Time (s) the cached rows are yet to be shifted by; the rollout that copies a row shifts
+    /// it, in parallel and on data it touches anyway.
+    cache_shift: f64,
     history: Vec<f64>,
     history_len: usize,
     history_t: Option<f64>,
@@ -173,13 +183,14 @@ impl<D: Dynamics> Mppi<D> {
             workers,
             z: vec![0.0; n * nu],
             v: vec![0.0; k * n * nu],
-            eps: vec![0.0; k * n * nu],
+            v_prev: vec![0.0; k * n * nu],
             costs: vec![0.0; k],
             modified: vec![0.0; k],
             weights: vec![0.0; k],
             order: (0..k).collect(),
-            cache: vec![0.0; n_cached.max(1) * n * nu],
+            cached: vec![0; n_cached],
             cache_valid: 0,
+            cache_shift: 0.0,
             history: vec![0.0; history_len * nu],
             history_len,
             history_t: None,
@@ -270,10 +281,7 @@ impl<D: Dynamics> Mppi<D> {
         self.history_t = Some(ht);
         shift_sequence(&mut self.u, nu, dt, elapsed);
         shift_sequence(&mut self.z, nu, dt, elapsed);
-        let len = self.n * nu;
-        for c in 0..self.cache_valid {
-            shift_sequence(&mut self.cache[c * len..(c + 1) * len], nu, dt, elapsed);
-        }
+        self.cache_shift = elapsed;
     }
 
     /// One iteration from state `x0` at time `t0` (s) under `cost`. Returns the statistics;
@@ -306,34 +314,33 @@ impl<D: Dynamics> Mppi<D> {
         }
         {
             let u = &self.u;
-            let cache = &self.cache;
-            let cache_valid = self.cache_valid;
+            let (v_prev, cached) = (&self.v_prev, &self.cached[..self.cache_valid]);
+            let (cache_valid, cache_shift) = (self.cache_valid, self.cache_shift);
             let (std, lo, hi) = (&self.std, &self.p.input_min, &self.p.input_max);
             let (seed, dt) = (self.p.seed, self.p.dt);
             let workers = &self.workers;
             let v = &mut self.v;
-            let eps = &mut self.eps;
             let costs = &mut self.costs;
             // small chunks, stolen dynamically: cached and noise-free rollouts cost less than
             // sampled ones, so a static split would leave one thread idle
             let mut body = || {
                 v.par_chunks_mut(ROLLOUT_CHUNK * len)
-                    .zip(eps.par_chunks_mut(ROLLOUT_CHUNK * len))
                     .zip(costs.par_chunks_mut(ROLLOUT_CHUNK))
                     .enumerate()
-                    .for_each(|(c, ((v, eps), costs))| {
+                    .for_each(|(c, (v, costs))| {
                         // SAFETY: the slot of the current pool thread; this body makes no
                         // nested rayon call, so no other task runs on this thread meanwhile.
                         let w = unsafe { workers.get(rayon::current_thread_index().unwrap_or(0)) };
                         for (kk, j) in costs.iter_mut().enumerate() {
                             let r = c * ROLLOUT_CHUNK + kk;
                             let vr = &mut v[kk * len..(kk + 1) * len];
-                            let er = &mut eps[kk * len..(kk + 1) * len];
                             // 0: noise-free; 1..=cached: the best of last time; then sampled
                             if r == 0 {
                                 vr.copy_from_slice(u);
                             } else if r <= cache_valid {
-                                vr.copy_from_slice(&cache[(r - 1) * len..r * len]);
+                                let p = cached[r - 1];
+                                vr.copy_from_slice(&v_prev[p * len..(p + 1) * len]);
+                                shift_sequence(vr, nu, dt, cache_shift);
                             } else {
                                 let mut noise = RolloutNoise::new(seed, iteration, r as u64);
                                 for (i, x) in vr.iter_mut().enumerate() {
@@ -341,9 +348,6 @@ impl<D: Dynamics> Mppi<D> {
                                     // sample, then project onto the input bounds
                                     *x = (u[i] + std[d] * noise.normal()).clamp(lo[d], hi[d]);
                                 }
-                            }
-                            for i in 0..len {
-                                er[i] = vr[i] - u[i];
                             }
                             match &mut w.x {
                                 Some(x) => x.clone_from(x0),
@@ -372,15 +376,16 @@ impl<D: Dynamics> Mppi<D> {
         let t_roll = Instant::now();
         drop(stage);
         let stage = tracing::trace_span!("weights").entered();
-        // modified cumulative cost (eq. 22): J + w sum_i u_i^T Sigma^-1 (u_i - eps_i)
+        // modified cumulative cost (eq. 22): J + w sum_i u_i^T Sigma^-1 (u_i - eps_i), with
+        // eps_i = v_i - u_i
         let gamma = self.p.input_cost_weight;
         for r in 0..k {
             let mut extra = 0.0;
             if gamma > 0.0 {
-                let e = &self.eps[r * len..(r + 1) * len];
+                let v = &self.v[r * len..(r + 1) * len];
                 for i in 0..len {
                     let d = i % nu;
-                    extra += self.u[i] * self.inv_sigma[d] * (self.u[i] - e[i]);
+                    extra += self.u[i] * self.inv_sigma[d] * (self.u[i] - (v[i] - self.u[i]));
                 }
             }
             self.modified[r] = self.costs[r] + gamma * extra;
@@ -390,37 +395,30 @@ impl<D: Dynamics> Mppi<D> {
         drop(stage);
         let stage = tracing::trace_span!("update").entered();
         {
-            // eq. 31-32, in parallel over parts of the sequence
-            let (eps, weights) = (&self.eps, &self.weights);
+            // eq. 31-32, on one thread: split over threads it took longer (1.35x here), each
+            // thread then reading the half of every sample that the other core rolled out
             let (alpha, beta) = (self.p.alpha, self.p.beta);
-            let part = len.div_ceil(self.p.threads).div_ceil(nu) * nu;
-            let (u, z) = (&mut self.u, &mut self.z);
-            let mut body = || {
-                u.par_chunks_mut(part)
-                    .zip(z.par_chunks_mut(part))
-                    .enumerate()
-                    .for_each(|(c, (u, z))| {
-                        momentum_update_part(u, z, eps, len, c * part, weights, alpha, beta)
-                    });
-            };
-            if self.pool.current_thread_index().is_some() {
-                body();
-            } else {
-                self.pool.install(body);
-            }
+            momentum_update(
+                &mut self.u,
+                &mut self.z,
+                &self.v,
+                &self.weights,
+                alpha,
+                beta,
+            );
         }
         for (i, x) in self.u.iter_mut().enumerate() {
             let d = i % nu;
             *x = x.clamp(self.p.input_min[d], self.p.input_max[d]);
         }
-        // keep the best rollouts for the next iteration's warm start
+        // keep the best rollouts for the next iteration's warm start: this iteration's samples
+        // become the previous ones, and the cache lists the best rows of them
+        std::mem::swap(&mut self.v, &mut self.v_prev);
         if self.n_cached > 0 {
             let modified = &self.modified;
             self.order
                 .sort_unstable_by(|a, b| modified[*a].total_cmp(&modified[*b]).then(a.cmp(b)));
-            for (c, &r) in self.order[..self.n_cached].iter().enumerate() {
-                self.cache[c * len..(c + 1) * len].copy_from_slice(&self.v[r * len..(r + 1) * len]);
-            }
+            self.cached.copy_from_slice(&self.order[..self.n_cached]);
             self.cache_valid = self.n_cached;
             for (i, o) in self.order.iter_mut().enumerate() {
                 *o = i;

@@ -30,34 +30,18 @@ pub fn adaptive_weights(costs: &[f64], h: f64, weights: &mut [f64]) {
 }
 
 /// z_i = beta z_i' + sum_k w_k eps_i^k (eq. 31); u_i = u_i' + alpha z_i (eq. 32).
-/// `eps` holds the K noise sequences back to back (K x len). alpha = 1, beta = 0 is the plain
-/// path-integral update (eq. 20).
+/// `samples` holds the K sampled sequences back to back (K x len), so that the noise of
+/// sample k is eps^k = v^k - u' (the projected sample minus the sequence it was drawn around).
+/// alpha = 1, beta = 0 is the plain path-integral update (eq. 20).
 pub fn momentum_update(
     u: &mut [f64],
     z: &mut [f64],
-    eps: &[f64],
+    samples: &[f64],
     weights: &[f64],
     alpha: f64,
     beta: f64,
 ) {
     let len = u.len();
-    momentum_update_part(u, z, eps, len, 0, weights, alpha, beta);
-}
-
-/// [`momentum_update`] on the elements `offset..offset + u.len()` of sequences of `len`
-/// elements (so that disjoint parts can be updated in parallel).
-#[allow(clippy::too_many_arguments)]
-pub fn momentum_update_part(
-    u: &mut [f64],
-    z: &mut [f64],
-    eps: &[f64],
-    len: usize,
-    offset: usize,
-    weights: &[f64],
-    alpha: f64,
-    beta: f64,
-) {
-    let part = u.len();
     for zi in z.iter_mut() {
         *zi *= beta;
     }
@@ -65,9 +49,9 @@ pub fn momentum_update_part(
         if w == 0.0 {
             continue;
         }
-        let e = &eps[k * len + offset..k * len + offset + part];
-        for (zi, ei) in z.iter_mut().zip(e) {
-            *zi += w * ei;
+        let v = &samples[k * len..(k + 1) * len];
+        for ((zi, vi), ui) in z.iter_mut().zip(v).zip(u.iter()) {
+            *zi += w * (vi - ui);
         }
     }
     for (ui, zi) in u.iter_mut().zip(z.iter()) {
@@ -120,8 +104,9 @@ mod tests {
         let eps = [0.5, -1.0, 2.0, 0.0, 1.0, 1.0]; // K = 3, len = 2
         let w = [0.2, 0.5, 0.3];
         let mut u = [1.0, 1.0];
+        let samples: Vec<f64> = eps.iter().map(|e| 1.0 + e).collect();
         let mut z = [123.0, -7.0]; // any previous momentum is forgotten with beta = 0
-        momentum_update(&mut u, &mut z, &eps, &w, 1.0, 0.0);
+        momentum_update(&mut u, &mut z, &samples, &w, 1.0, 0.0);
         // eq. 20: u_i = u_i' + sum_k w_k eps_i^k
         let expected = [
             1.0 + 0.2 * 0.5 + 0.5 * 2.0 + 0.3 * 1.0,
@@ -132,11 +117,13 @@ mod tests {
 
     #[test]
     fn momentum_accumulates_with_beta() {
-        let eps = [1.0];
         let mut u = [0.0];
         let mut z = [0.0];
-        momentum_update(&mut u, &mut z, &eps, &[1.0], 0.1, 0.5);
-        momentum_update(&mut u, &mut z, &eps, &[1.0], 0.1, 0.5);
+        // the same noise (1.0) around each iteration's sequence
+        for _ in 0..2 {
+            let sample = [u[0] + 1.0];
+            momentum_update(&mut u, &mut z, &sample, &[1.0], 0.1, 0.5);
+        }
         // z: 1, then 0.5 + 1 = 1.5; u: 0.1 + 0.15
         assert!((z[0] - 1.5).abs() < 1e-12 && (u[0] - 0.25).abs() < 1e-12);
     }
