@@ -5,10 +5,6 @@
 
 use pathwise_tests::{f, test_env};
 
-/// Opened at least this far (rad) through contact: every measured run opened it further
-/// (0.8-1.6 rad within 60 s; the full 1.57 in 4 of 6 seeds, see the README).
-const DOOR_OPENED: f64 = 0.5;
-
 fn phases(r: &serde_json::Value) -> Vec<String> {
     r["task"]["phases"]
         .as_array()
@@ -50,16 +46,48 @@ fn the_drawer_is_pulled_open_by_its_handle() {
     assert_eq!(&p[..3], ["approach", "insert", "manipulate"], "{p:?}");
 }
 
-#[test]
-fn the_door_swings_open_by_hooking_its_handle() {
-    let env = test_env!("door");
-    let (out, r) = env.sim(&["door", "--seed", "2"], 300);
+/// `sim door --object NAME --seed S` succeeded: the object within its tolerance of the target
+/// inside 60 s simulated, every limit kept, reached, slid in, then pulled.
+fn opens(object: &str, seed: &str) {
+    let env = test_env!(object);
+    let (out, r) = env.sim(&["door", "--object", object, "--seed", seed], 300);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(r["command"], "sim door", "{stderr}");
     common_checks(&r);
+    assert!(
+        out.status.success(),
+        "sim door --object {object} failed:\n{stderr}"
+    );
+    assert_eq!(r["success"], true);
+    let tolerance = f(&r, "task.tolerance");
+    assert!((f(&r, "task.object_final") - f(&r, "task.object_target")).abs() <= tolerance);
+    assert!(f(&r, "task.time_to_success_s") <= 60.0);
+    // the object moved through the contact only: it has no drive of its own
     assert!(phases(&r).iter().any(|p| p == "manipulate"));
-    // the door moved through the contact only: it has no drive of its own
-    assert!(f(&r, "task.object_max") > DOOR_OPENED, "{stderr}");
+}
+
+#[test]
+fn the_door_swings_open_by_hooking_its_handle() {
+    // 20 of 20 jittered seeds in `pathwise experiments success` (README)
+    opens("door", "2");
+}
+
+#[test]
+#[ignore = "about 40 s of wall time; run with --ignored"]
+fn the_microwave_door_swings_open() {
+    opens("microwave", "2");
+}
+
+#[test]
+#[ignore = "about 40 s of wall time; run with --ignored"]
+fn the_shelf_door_swings_open() {
+    opens("shelf_door", "2");
+}
+
+#[test]
+#[ignore = "about 45 s of wall time, and the dishwasher fails most seeds (README); run with --ignored"]
+fn the_dishwasher_flap_is_pulled_down() {
+    opens("dishwasher", "2");
 }
 
 #[test]

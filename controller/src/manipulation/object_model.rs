@@ -26,6 +26,10 @@ pub struct ObjectModel {
     pub damping: f64,
     /// Spring towards the lower limit.
     pub spring: f64,
+    /// Share of gravity's torque cancelled by a counterbalance.
+    pub counterbalance: f64,
+    /// How far past the bar's centre the grasp point lies along the finger (m).
+    pub grasp_depth: f64,
     /// The panel's centre of mass at zero.
     pub com: V3,
     /// Panel mass (kg).
@@ -87,6 +91,8 @@ impl From<&ObjectConfig> for ObjectModel {
             inertia: inertia.max(1e-6),
             damping: c.damping,
             spring: c.spring,
+            counterbalance: c.counterbalance,
+            grasp_depth: dot(c.grasp_offset, g_dir),
             com,
             mass: c.panel_mass,
             handle: Capsule::from_box(handle_centre, &IDENTITY_AXES, c.handle_size),
@@ -138,12 +144,14 @@ impl ObjectModel {
         }
     }
 
-    /// Generalised force of gravity and the spring at `q`, with `m` the motion at `q`.
+    /// Generalised force of gravity (less its counterbalanced share) and the spring at `q`,
+    /// with `m` the motion at `q`.
     #[inline]
     pub fn passive_force(&self, q: f64, m: &Frame) -> f64 {
         let com = m.apply(&self.com);
         let j = self.point_jacobian(com);
-        -self.mass * GRAVITY * j[2] - self.spring * (q - self.limits[0])
+        -(1.0 - self.counterbalance) * self.mass * GRAVITY * j[2]
+            - self.spring * (q - self.limits[0])
     }
 
     /// One step of the free joint (no contact): semi-implicit Euler with implicit damping,
@@ -178,6 +186,21 @@ impl ObjectModel {
     #[inline]
     pub fn pre_grasp_at(&self, q: f64) -> Frame {
         self.motion(q).mul(&self.pre_grasp)
+    }
+
+    /// Whether a finger tip at `tip` hooks the handle with the object at `q`: past the bar's
+    /// centreline along the finger (the bar between the tip and the hand), within the bar's
+    /// length along it, and within `across` (m) of the grasp point across the gap. A finger
+    /// pulling the bar rests against it, about the gap's half width off the grasp point, so
+    /// the distance to the grasp point alone does not tell a hooked finger from a lost one.
+    pub fn hooks(&self, q: f64, tip: &[f64; 3], across: f64) -> bool {
+        let g = self.grasp_at(q);
+        let d = sub(*tip, g.p);
+        // the grasp frame's columns: x across the gap, y along the bar (hook), z the finger
+        let along = |j: usize| d[0] * g.r[j] + d[1] * g.r[3 + j] + d[2] * g.r[6 + j];
+        let bar = sub(self.handle.b, self.handle.a);
+        let half_length = 0.5 * dot(bar, bar).sqrt() + self.handle.radius;
+        along(2) > -self.grasp_depth && along(1).abs() < half_length && along(0).abs() < across
     }
 
     /// Success: within the tolerance of the target.
@@ -218,6 +241,37 @@ mod tests {
     }
 
     #[test]
+    fn a_finger_resting_on_the_bar_hooks_it_and_one_out_of_the_gap_does_not() {
+        let cat = object_catalogue(None).unwrap();
+        for c in &cat {
+            let o = ObjectModel::from(c);
+            let q = 0.4 * (o.limits[0] + o.limits[1]);
+            let g = o.grasp_at(q);
+            // a point at (x across the gap, y along the bar, z along the finger) of the grasp
+            let at = |x: f64, y: f64, z: f64| {
+                let mut p = g.p;
+                for (i, p) in p.iter_mut().enumerate() {
+                    *p += x * g.r[i * 3] + y * g.r[i * 3 + 1] + z * g.r[i * 3 + 2];
+                }
+                p
+            };
+            let name = &c.name;
+            assert!(o.hooks(q, &at(0.0, 0.0, 0.0), 0.08), "{name}: at the grasp");
+            assert!(o.hooks(q, &at(0.035, 0.0, 0.0), 0.08), "{name}: on the bar");
+            assert!(o.hooks(q, &at(-0.035, 0.1, 0.0), 0.08), "{name}: along it");
+            assert!(
+                !o.hooks(q, &at(0.0, 0.0, -0.05), 0.08),
+                "{name}: out of the gap"
+            );
+            assert!(
+                !o.hooks(q, &at(0.0, 0.2, 0.0), 0.08),
+                "{name}: past its end"
+            );
+            assert!(!o.hooks(q, &at(0.1, 0.0, 0.0), 0.08), "{name}: off across");
+        }
+    }
+
+    #[test]
     fn a_counterbalanced_flap_stays_closed_and_a_door_coasts_to_rest() {
         let cat = object_catalogue(None).unwrap();
         let flap = ObjectModel::from(cat.iter().find(|c| c.name == "dishwasher").unwrap());
@@ -225,7 +279,7 @@ mod tests {
         for _ in 0..2000 {
             (q, qd) = flap.free_step(q, qd, 0.01);
         }
-        assert!(q < 0.01, "the spring beats gravity: q = {q}");
+        assert!(q < 0.01, "the counterbalance beats gravity: q = {q}");
         let door = ObjectModel::from(&cat[0]);
         let (mut q, mut qd) = (0.5, 1.0);
         for _ in 0..2000 {

@@ -58,6 +58,10 @@ impl StallDetector {
     }
 }
 
+/// Stall windows a manipulation is given to move the object before it counts as stuck (the
+/// shelf door often takes more than the two a stall needs).
+const STUCK_WINDOWS: f64 = 5.0;
+
 /// The phase machine.
 #[derive(Debug, Clone)]
 pub struct PhaseSwitch {
@@ -69,9 +73,17 @@ pub struct PhaseSwitch {
     pub changes: u32,
     /// Times the handle was lost during manipulation.
     pub contact_losses: u32,
+    /// Object configuration and time when manipulation began.
+    manipulation_start: (f64, f64),
 }
 
 impl PhaseSwitch {
+    /// How far across the gap from the grasp point the tip may be and still hook the bar
+    /// (`manipulation.lost_distance_m`).
+    pub fn lost_distance_m(&self) -> f64 {
+        self.cfg.lost_distance_m
+    }
+
     /// Starts in [`Phase::Approach`].
     pub fn new(cfg: &ManipulationConfig) -> Self {
         Self {
@@ -80,18 +92,21 @@ impl PhaseSwitch {
             phase: Phase::Approach,
             changes: 0,
             contact_losses: 0,
+            manipulation_start: (0.0, 0.0),
         }
     }
 
-    /// Decides the phase at time `t` from the tip frame, the current phase's tracked frame
-    /// and grasp frame, and the stage cost at the measured state. Returns the new phase when
-    /// it changed.
+    /// Decides the phase at time `t` from the tip frame, the current phase's tracked frame,
+    /// whether the tip hooks the handle ([`super::ObjectModel::hooks`]), the object's
+    /// configuration and the stage cost at the measured state. Returns the new phase when it
+    /// changed.
     pub fn update(
         &mut self,
         t: f64,
         tip: &Frame,
         tracked: &Frame,
-        grasp: &Frame,
+        hooked: bool,
+        object_q: f64,
         stage_cost: f64,
     ) -> Option<Phase> {
         let err = |target: &Frame| {
@@ -113,19 +128,26 @@ impl PhaseSwitch {
             {
                 Some(Phase::Insert)
             }
+            // near the grasp and past the bar: a finger short of the bar would count as lost
+            // at once
             Phase::Insert
-                if near(c.grasp_tolerance_m, 1.0)
-                    || (stalled && near(c.grasp_tolerance_m, 2.0)) =>
+                if hooked
+                    && (near(c.grasp_tolerance_m, 1.0)
+                        || (stalled && near(c.grasp_tolerance_m, 2.0))) =>
             {
                 Some(Phase::Manipulate)
             }
             // stuck short of the grasp: back out and come again
             Phase::Insert if stalled => Some(Phase::Approach),
-            // the hand has lost the handle, or manipulates without moving the object while
-            // its tip is off the grasp (not hooked): reach for it again
+            // the finger is off the bar, or it has stalled for a while without ever moving
+            // the object (hooked in name only: pulling would slide it out): reach for it
+            // again. Not when a stall comes after the object has moved (a flap held near its
+            // target): giving up the hold there lets the object fall back
             Phase::Manipulate
-                if err(grasp).0 > c.lost_distance_m
-                    || (stalled && err(grasp).0 > 1.5 * c.grasp_tolerance_m) =>
+                if !hooked
+                    || (stalled
+                        && t - self.manipulation_start.1 >= STUCK_WINDOWS * c.stall_window_s
+                        && (object_q - self.manipulation_start.0).abs() < c.stuck_progress) =>
             {
                 self.contact_losses += 1;
                 Some(Phase::Approach)
@@ -133,6 +155,9 @@ impl PhaseSwitch {
             _ => None,
         };
         if let Some(p) = next {
+            if p == Phase::Manipulate {
+                self.manipulation_start = (object_q, t);
+            }
             self.phase = p;
             self.changes += 1;
             self.stall.reset();
@@ -172,73 +197,86 @@ mod tests {
         let grasp = at([1.0, 0.0, 0.0]);
         // far from the pre-grasp: stays
         assert_eq!(
-            sw.update(0.0, &at([0.5, 0.5, 0.0]), &pre, &grasp, 10.0),
+            sw.update(0.0, &at([0.5, 0.5, 0.0]), &pre, false, 0.0, 10.0),
             None
         );
         // at the pre-grasp: insert
         assert_eq!(
-            sw.update(0.1, &at([1.0, 0.17, 0.0]), &pre, &grasp, 1.0),
+            sw.update(0.1, &at([1.0, 0.17, 0.0]), &pre, false, 0.0, 1.0),
             Some(Phase::Insert)
         );
         // at the grasp: manipulate
         assert_eq!(
-            sw.update(0.2, &at([1.0, 0.005, 0.0]), &grasp, &grasp, 0.1),
+            sw.update(0.2, &at([1.0, 0.005, 0.0]), &grasp, true, 0.0, 0.1),
             Some(Phase::Manipulate)
         );
         // still near while the object moves: stays
         assert_eq!(
-            sw.update(0.3, &at([1.0, 0.05, 0.0]), &grasp, &grasp, 0.1),
+            sw.update(0.3, &at([1.0, 0.05, 0.0]), &grasp, true, 0.0, 0.1),
             None
         );
         // knocked off: back to reaching, counted
         assert_eq!(
-            sw.update(0.4, &at([1.0, 0.3, 0.0]), &grasp, &grasp, 0.1),
+            sw.update(0.4, &at([1.0, 0.3, 0.0]), &grasp, false, 0.0, 0.1),
             Some(Phase::Approach)
         );
         assert_eq!(sw.contact_losses, 1);
     }
 
     #[test]
-    fn a_stalled_insertion_backs_out_and_a_stalled_pull_off_the_grasp_reaches_again() {
+    fn a_stalled_insertion_backs_out_and_a_hooked_pull_never_gives_up() {
         let cfg = ManipulationConfig::default();
         let mut sw = PhaseSwitch::new(&cfg);
         let pre = at([1.0, 0.16, 0.0]);
         let grasp = at([1.0, 0.0, 0.0]);
-        assert_eq!(sw.update(0.0, &pre, &pre, &grasp, 1.0), Some(Phase::Insert));
+        assert_eq!(
+            sw.update(0.0, &pre, &pre, false, 0.0, 1.0),
+            Some(Phase::Insert)
+        );
         // stuck 10 cm short of the grasp with a flat cost: after two windows, back out
         let stuck = at([1.0, 0.1, 0.0]);
         let mut t = 0.0;
         let mut next = None;
         while next.is_none() && t < 5.0 {
             t += 0.01;
-            next = sw.update(t, &stuck, &grasp, &grasp, 3.0);
+            next = sw.update(t, &stuck, &grasp, false, 0.0, 3.0);
         }
         assert_eq!(next, Some(Phase::Approach));
         assert!(
             t >= 2.0 * cfg.stall_window_s - 0.02,
             "only after the cost has stalled: {t}"
         );
-        // pulling with the tip 5 cm off the grasp and nothing moving: reach again
+        // hooked, the object pulled from 0 to 1.2 and then stuck there (the cost flat) for
+        // 10 s: it keeps holding
         let mut sw = PhaseSwitch::new(&cfg);
-        sw.update(0.0, &pre, &pre, &grasp, 1.0);
-        sw.update(0.1, &grasp, &grasp, &grasp, 1.0);
+        sw.update(0.0, &pre, &pre, false, 0.0, 1.0);
+        sw.update(0.1, &grasp, &grasp, true, 0.0, 1.0);
         assert_eq!(sw.phase, Phase::Manipulate);
-        let off = at([1.0, 0.05, 0.0]);
+        let resting_on_the_bar = at([1.0, 0.05, 0.0]);
+        for i in 0..1000 {
+            let t = 0.1 + i as f64 * 0.01;
+            assert_eq!(
+                sw.update(t, &resting_on_the_bar, &grasp, true, 1.2, 2.0),
+                None
+            );
+        }
+        // the moment the finger is off the bar, it reaches again
+        assert_eq!(
+            sw.update(10.2, &resting_on_the_bar, &grasp, false, 1.2, 2.0),
+            Some(Phase::Approach)
+        );
+        assert_eq!(sw.contact_losses, 1);
+        // hooked but the object never moves: once the cost stalls, it reaches again
+        let mut sw = PhaseSwitch::new(&cfg);
+        sw.update(0.0, &pre, &pre, false, 0.3, 1.0);
+        sw.update(0.1, &grasp, &grasp, true, 0.3, 1.0);
         let mut t = 0.1;
         let mut next = None;
-        while next.is_none() && t < 5.0 {
+        while next.is_none() && t < 10.0 {
             t += 0.01;
-            next = sw.update(t, &off, &grasp, &grasp, 2.0);
+            next = sw.update(t, &resting_on_the_bar, &grasp, true, 0.31, 2.0);
         }
         assert_eq!(next, Some(Phase::Approach));
-        assert_eq!(sw.contact_losses, 1);
-        // while the object moves (the cost falls) the same tip keeps pulling
-        let mut sw = PhaseSwitch::new(&cfg);
-        sw.update(0.0, &pre, &pre, &grasp, 1.0);
-        sw.update(0.1, &grasp, &grasp, &grasp, 1.0);
-        for i in 0..400 {
-            let t = 0.1 + i as f64 * 0.01;
-            assert_eq!(sw.update(t, &off, &grasp, &grasp, 10.0 * (-t).exp()), None);
-        }
+        assert!(t >= 5.0 * cfg.stall_window_s, "given five windows: {t}");
     }
 }

@@ -113,9 +113,14 @@ where
 
     fn prepare(&mut self, t: f64, x0: &ManipulationState) -> bool {
         let tracked = self.cost.nearest_tracked_frame(x0.object_q, &x0.robot.ee);
-        let grasp = self.cost.object.grasp_at(x0.object_q);
+        let across = self.phases.lost_distance_m();
+        let hooked = self.cost.object.hooks(x0.object_q, &x0.robot.ee.p, across);
         let stage = self.cost.stage(x0, &[], 0);
-        if let Some(p) = self.phases.update(t, &x0.robot.ee, &tracked, &grasp, stage) {
+        let q = x0.object_q;
+        if let Some(p) = self
+            .phases
+            .update(t, &x0.robot.ee, &tracked, hooked, q, stage)
+        {
             tracing::info!(
                 "controller: phase {} at t = {t:.2} s (object at {:.3})",
                 p.as_str(),

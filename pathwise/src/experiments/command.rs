@@ -4,7 +4,7 @@
 //! experiment writes a PNG and a table (markdown and JSON) into the output folder, whose
 //! `README.md` gathers them.
 
-use super::experiment::{Experiment, ExperimentOutput, FinishedRun, Size};
+use super::experiment::{Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size};
 use super::models::Models;
 use super::momentum::Momentum;
 use super::rollouts::Rollouts;
@@ -36,6 +36,10 @@ pub struct ExperimentsArgs {
     /// configuration, task and length; run only the missing ones.
     #[arg(long)]
     pub resume: bool,
+    /// Runs at a time (1 to 4). Each is a whole stack on the simulated clock, whose outcome
+    /// does not depend on the machine's load; more at once only share the cores.
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
 }
 
 /// Every experiment, in the order `all` runs them.
@@ -125,6 +129,9 @@ pub fn run(a: &ExperimentsArgs) -> Result<i32, String> {
     std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
     let out = a.out.canonicalize().map_err(|e| e.to_string())?;
     let size = size(a, &out)?;
+    if !(1..=4).contains(&a.jobs) {
+        return Err(format!("--jobs = {}, allowed: 1 ..= 4", a.jobs));
+    }
     let plans: Vec<_> = chosen
         .iter()
         .map(|e| e.plan(&size, &out.join("runs").join(e.name())))
@@ -141,14 +148,14 @@ pub fn run(a: &ExperimentsArgs) -> Result<i32, String> {
     let mut failures = Vec::new();
     let mut outputs: Vec<(String, String, Result<ExperimentOutput, String>)> = Vec::new();
     for (e, planned) in chosen.iter().zip(plans) {
-        let mut finished = Vec::with_capacity(planned.len());
-        for p in planned {
-            let label = format!("{}: {} seed {}", e.name(), p.variant, p.seed);
-            bar.set_message(label.clone());
-            let result = runner::run(&p.spec, a.resume);
-            let line = match &result {
+        let name = e.name();
+        let label = |p: &PlannedRun| format!("{name}: {} seed {}", p.variant, p.seed);
+        // printed as each run ends, whichever job ran it
+        let done = |p: &PlannedRun, result: &Result<runner::RunResult, String>| {
+            let line = match result {
                 Ok(r) => format!(
-                    "{label}: {} ({:.1} s wall)",
+                    "{}: {} ({:.1} s wall)",
+                    label(p),
                     if r.success() {
                         "task done"
                     } else {
@@ -156,10 +163,7 @@ pub fn run(a: &ExperimentsArgs) -> Result<i32, String> {
                     },
                     r.report["wall_seconds"].as_f64().unwrap_or(0.0)
                 ),
-                Err(err) => {
-                    failures.push(format!("{label}: {err}"));
-                    format!("{label}: no result: {err}")
-                }
+                Err(err) => format!("{}: no result: {err}", label(p)),
             };
             if tty {
                 bar.println(line);
@@ -167,6 +171,13 @@ pub fn run(a: &ExperimentsArgs) -> Result<i32, String> {
                 eprintln!("experiments: {line}");
             }
             bar.inc(1);
+        };
+        let results = run_all(&planned, a.jobs, a.resume, &done);
+        let mut finished = Vec::with_capacity(planned.len());
+        for (p, result) in planned.into_iter().zip(results) {
+            if let Err(err) = &result {
+                failures.push(format!("{}: {err}", label(&p)));
+            }
             finished.push(FinishedRun { planned: p, result });
         }
         let output = e.summarise(&size, &finished, &out);
@@ -184,6 +195,32 @@ pub fn run(a: &ExperimentsArgs) -> Result<i32, String> {
         out.display()
     );
     Ok(if failures.is_empty() { 0 } else { 1 })
+}
+
+/// Runs every planned run, `jobs` at a time, and returns their results in plan order.
+fn run_all(
+    planned: &[PlannedRun],
+    jobs: usize,
+    resume: bool,
+    done: &(dyn Fn(&PlannedRun, &Result<runner::RunResult, String>) + Sync),
+) -> Vec<Result<runner::RunResult, String>> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<_> = planned.iter().map(|_| std::sync::OnceLock::new()).collect();
+    std::thread::scope(|s| {
+        for _ in 0..jobs.min(planned.len()) {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(p) = planned.get(i) else { break };
+                let result = runner::run(&p.spec, resume);
+                done(p, &result);
+                let _ = results[i].set(result);
+            });
+        }
+    });
+    results
+        .into_iter()
+        .map(|r| r.into_inner().expect("every run ran"))
+        .collect()
 }
 
 /// Writes each table (markdown, JSON) and the folder's README.md.

@@ -33,6 +33,7 @@ impl Experiment for Models {
     fn plan(&self, size: &Size, dir: &Path) -> Vec<PlannedRun> {
         let task = RunTask::Door {
             object: size.manipulation_object.clone(),
+            start_jitter: false,
         };
         MODELS
             .iter()

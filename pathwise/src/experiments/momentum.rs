@@ -32,6 +32,7 @@ fn tasks(size: &Size) -> [(&'static str, RunTask, f64); 2] {
             "manipulation",
             RunTask::Door {
                 object: size.manipulation_object.clone(),
+                start_jitter: false,
             },
             size.door_seconds,
         ),

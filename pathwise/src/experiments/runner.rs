@@ -18,10 +18,13 @@ pub enum RunTask {
         /// A targets file.
         targets: Option<PathBuf>,
     },
-    /// `sim door --object NAME`.
+    /// `sim door --object NAME [--start-jitter]`.
     Door {
         /// Object from the catalogue.
         object: String,
+        /// The base's start pose off its nominal one by up to 0.2 m and 0.3 rad, drawn from
+        /// the seed.
+        start_jitter: bool,
     },
 }
 
@@ -116,8 +119,14 @@ pub fn run(spec: &RunSpec, resume: bool) -> Result<RunResult, String> {
                 cmd.arg("--targets").arg(t);
             }
         }
-        RunTask::Door { object } => {
+        RunTask::Door {
+            object,
+            start_jitter,
+        } => {
             cmd.args(["sim", "door", "--object", object]);
+            if *start_jitter {
+                cmd.arg("--start-jitter");
+            }
         }
     }
     cmd.arg("--seconds")

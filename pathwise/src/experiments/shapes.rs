@@ -32,6 +32,7 @@ impl Experiment for Shapes {
     fn plan(&self, size: &Size, dir: &Path) -> Vec<PlannedRun> {
         let task = RunTask::Door {
             object: OBJECT.into(),
+            start_jitter: false,
         };
         HandShapeKind::ALL
             .iter()

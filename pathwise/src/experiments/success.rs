@@ -1,5 +1,6 @@
-//! Success rate and time to success per object over seeds: `sim door` on every object of the
-//! catalogue from the configured start pose; the seed varies the planner's noise.
+//! Success rate and time to success per object over seeds: `sim door --start-jitter` on every
+//! object of the catalogue (issue 4's protocol): the seed draws the base's start pose, up to
+//! 0.2 m and 0.3 rad off its nominal one, and the planner's noise.
 
 use super::experiment::{
     results_of, seeded_runs, Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size,
@@ -30,6 +31,7 @@ impl Experiment for Success {
             .flat_map(|object| {
                 let task = RunTask::Door {
                     object: object.clone(),
+                    start_jitter: true,
                 };
                 seeded_runs(size, dir, object, object, &task, &config, size.door_seconds)
             })
@@ -103,9 +105,10 @@ impl Experiment for Success {
             figure,
             table,
             caption: format!(
-                "`sim door --object NAME`, {} seed(s) per object, at most {} s simulated; \
-                 success: the object within its tolerance of the target for 0.5 s and no \
-                 command beyond a limit.",
+                "`sim door --object NAME --start-jitter --seed S`, {} seed(s) per object (the \
+                 seed draws the base's start pose, up to 0.2 m and 0.3 rad off, and the \
+                 planner's noise), at most {} s simulated; success: the object within its \
+                 tolerance of the target for 0.5 s and no command beyond a limit.",
                 size.seeds, size.door_seconds
             ),
         })

@@ -115,7 +115,8 @@ pub struct ManipulationConfig {
     pub joint_limit_quadratic: f64,
     /// The joint-limit cost starts this far inside each arm joint's limits (rad or m), so
     /// that the samples see a limit coming (the elbow folding as a door swings towards the
-    /// robot) and move the base instead. Default 0.15.
+    /// robot) and move the base instead. Default 0.15 (at 0.05 the shelf door succeeded in
+    /// 3 of 10 jittered seeds instead of 6).
     pub joint_limit_margin: f64,
     /// Reach without cost (m, eq. 28). Default 0.85.
     pub r_max: f64,
@@ -143,11 +144,16 @@ pub struct ManipulationConfig {
     pub stall_window_s: f64,
     /// Relative improvement below which the cost has stalled. Default 0.02.
     pub stall_improvement: f64,
-    /// Contact lost: the tip further than this from the grasp frame during manipulation (m);
-    /// the planner goes back to reaching. Default 0.08.
+    /// Contact lost during manipulation: the tip no longer past the bar along the finger, off
+    /// the bar's length, or further than this across the gap from the grasp point (m); the
+    /// planner goes back to reaching. Default 0.08.
     pub lost_distance_m: f64,
     /// Margin kept between the panel and the base's footprint (m). Default 0.05.
     pub base_margin_m: f64,
+    /// A manipulation that after five stall windows has a stalled stage cost and has not
+    /// moved the object this far (rad or m) from where it was when manipulation began gives
+    /// up and reaches again: the finger hooks the bar in name only. Default 0.05.
+    pub stuck_progress: f64,
 }
 
 impl Default for ManipulationConfig {
@@ -181,6 +187,7 @@ impl Default for ManipulationConfig {
             stall_improvement: 0.02,
             lost_distance_m: 0.08,
             base_margin_m: 0.05,
+            stuck_progress: 0.05,
         }
     }
 }
@@ -222,6 +229,7 @@ impl ManipulationConfig {
             ("stall_improvement", self.stall_improvement, 0.0, 1.0),
             ("lost_distance_m", self.lost_distance_m, 1e-3, 10.0),
             ("base_margin_m", self.base_margin_m, 0.0, 1.0),
+            ("stuck_progress", self.stuck_progress, 0.0, 10.0),
             ("joint_limit_margin", self.joint_limit_margin, 0.0, 1.0),
         ] {
             check_range(file, &format!("manipulation.{k}"), v, lo, hi)?;

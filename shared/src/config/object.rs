@@ -48,6 +48,13 @@ pub struct ObjectConfig {
     /// Joint spring towards the lower limit (Nm/rad or N/m), e.g. a dishwasher door's
     /// counterbalance. Default 0.
     pub spring: f64,
+    /// Share of the panel's gravity torque (force) about the joint that a counterbalance
+    /// mechanism cancels, as a dishwasher door's springs do: the joint feels
+    /// (1 - counterbalance) of gravity's torque at every angle. Above 1 the panel returns
+    /// to its lower limit by itself. Default 0 (no counterbalance); 0 to 2. May be left out
+    /// of a catalogue entry.
+    #[serde(default)]
+    pub counterbalance: f64,
     /// Grasp point: where the tip of the finger goes, relative to the handle centre, in the
     /// object's axes at configuration zero (m). Default (0.045, -0.035, 0): in the gap behind
     /// the bar, 3.5 cm past it.
@@ -80,6 +87,7 @@ impl Default for ObjectConfig {
             target: 1.57,
             tolerance: 0.05,
             spring: 0.0,
+            counterbalance: 0.0,
             grasp_offset: [0.045, -0.035, 0.0],
             grasp_direction: [0.0, -1.0, 0.0],
             hook_direction: [0.0, 0.0, 1.0],
@@ -173,6 +181,13 @@ impl ObjectConfig {
             }
         }
         check_range(file, "sim.object.spring", self.spring, 0.0, 1e4)?;
+        check_range(
+            file,
+            "sim.object.counterbalance",
+            self.counterbalance,
+            0.0,
+            2.0,
+        )?;
         if !(self.limits[0].is_finite() && self.limits[1].is_finite())
             || self.limits[0] >= self.limits[1]
         {

@@ -118,23 +118,37 @@ impl ObjectSim {
         }
     }
 
-    /// Applies the joint spring (towards the lower limit) for the next step: a torque (force)
-    /// on the panel about (along) the joint axis.
+    /// Applies the joint spring (towards the lower limit) and the counterbalance (the
+    /// configured share of gravity's torque about the joint, cancelled) for the next step: a
+    /// torque (force) on the panel about (along) the joint axis.
     pub fn apply_spring(&self, world: &mut PhysicsWorld) {
-        if self.config.spring == 0.0 {
+        let cfg = &self.config;
+        if cfg.spring == 0.0 && cfg.counterbalance == 0.0 {
             return;
         }
         let (q, _) = self.read(world);
-        let tau = (-self.config.spring * (q - self.config.limits[0])) as f32;
-        let a = self.config.axis();
+        let a = cfg.axis();
         let axis = Vector::new(a[0] as f32, a[1] as f32, a[2] as f32);
-        if let Some(b) = world.bodies.get_mut(self.panel) {
-            b.reset_torques(false);
-            b.reset_forces(false);
-            match self.config.kind {
-                ObjectKind::Revolute => b.add_torque(axis * tau, true),
-                ObjectKind::Prismatic => b.add_force(axis * tau, true),
+        let g = world.gravity;
+        let Some(b) = world.bodies.get_mut(self.panel) else {
+            return;
+        };
+        // gravity's generalised force: m g . (the centre of mass's velocity per unit q)
+        let along = match cfg.kind {
+            ObjectKind::Revolute => {
+                let o = cfg.joint_position;
+                let r = b.center_of_mass() - Vector::new(o[0] as f32, o[1] as f32, o[2] as f32);
+                axis.cross(r)
             }
+            ObjectKind::Prismatic => axis,
+        };
+        let gravity_force = (b.mass() * g.dot(along)) as f64;
+        let tau = -cfg.spring * (q - cfg.limits[0]) - cfg.counterbalance * gravity_force;
+        b.reset_torques(false);
+        b.reset_forces(false);
+        match cfg.kind {
+            ObjectKind::Revolute => b.add_torque(axis * tau as f32, true),
+            ObjectKind::Prismatic => b.add_force(axis * tau as f32, true),
         }
     }
 
