@@ -172,4 +172,19 @@ fn an_unknown_object_and_a_bad_catalogue_entry_are_refused_by_name() {
             && e.contains("perpendicular"),
         "{e}"
     );
+    // a counterbalance beyond twice the panel's weight
+    let flap = pathwise_shared::config::OBJECTS_TOML
+        .split("[[object]]")
+        .nth(3)
+        .unwrap()
+        .replace("counterbalance = 1.5", "counterbalance = 2.5");
+    assert!(flap.contains("counterbalance = 2.5"), "{flap}");
+    std::fs::write(&cat, format!("[[object]]{flap}")).unwrap();
+    let o = env.run(&["sim", "door", "--objects", cat.to_str().unwrap()], LIMIT);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("sim.object.counterbalance") && e.contains("2.5") && e.contains("0 ..= 2"),
+        "{e}"
+    );
 }

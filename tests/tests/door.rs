@@ -123,7 +123,7 @@ fn a_second_of_corrupt_plans_is_rejected_and_the_drawer_still_opens() {
             "--seed",
             "4",
             "--fault",
-            "corrupt-plan@6s",
+            "corrupt-plan@4s",
         ],
         300,
     );

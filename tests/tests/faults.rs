@@ -7,7 +7,8 @@
 
 use pathwise_tests::{f, test_env};
 
-/// Runs the drawer (seed 4, which opens in about 15 s) with `faults`; checks what every fault
+/// Runs the drawer (seed 4, which opens in 8-15 s without a fault: faults must come before
+/// 7 s, or the run may end before they are injected) with `faults`; checks what every fault
 /// run must show and returns the report.
 fn drawer_with(name: &str, faults: &str) -> serde_json::Value {
     let env = test_env!(name);
@@ -35,8 +36,9 @@ fn drawer_with(name: &str, faults: &str) -> serde_json::Value {
 /// to its age limit (`tracker.plan_max_age_s`, 0.5 s), ramps the commands to zero
 /// (`tracker.ramp_time_s`, 0.05 s), and the compliant arm (PI on torque, paper eq. 23), in
 /// contact with the handle, settles below 0.01 rad/s afterwards. Measured 0.66 s (kill) and
-/// 1.08 s (SIGSTOP) on seed 4, and once 1.552 s (kill, in CI, against a bound of 1.55 s that
-/// left no margin). That the tracker gave the old plan up at its age limit is what
+/// 1.08 s (SIGSTOP) on seed 4 with the faults at 8 s, and once 1.552 s (kill, in CI, against a
+/// bound of 1.55 s that left no margin); with the faults at 5 s, 0.60 s (kill) and 1.50 s
+/// (SIGSTOP: the whole 1.5 s freeze, the arm pulling the drawer when it froze). That the tracker gave the old plan up at its age limit is what
 /// `lowlevel.safe_stops` asserts; this bound is on the physical settling.
 const UNPLANNED_MOTION_BOUND_MS: f64 = 2_000.0;
 
@@ -48,18 +50,18 @@ fn restarts(r: &serde_json::Value, name: &str) -> f64 {
 
 #[test]
 fn a_killed_planner_is_restarted_and_the_drawer_still_opens() {
-    let r = drawer_with("kill-planner", "kill-controller@8s,restart@9s");
+    let r = drawer_with("kill-planner", "kill-controller@5s,restart@6s");
     assert_eq!(restarts(&r, "controller"), 1.0);
     // the tracker ran out the dead planner's plan, then stopped the robot
     assert!(f(&r, "lowlevel.safe_stops") >= 1.0);
     let unplanned = f(&r, "lowlevel.max_motion_without_plan_ms");
     assert!(unplanned <= UNPLANNED_MOTION_BOUND_MS, "{unplanned} ms");
-    assert!(f(&r, "task.time_to_success_s") > 9.0);
+    assert!(f(&r, "task.time_to_success_s") > 6.0);
 }
 
 #[test]
 fn a_frozen_planner_stops_the_robot_and_the_drawer_opens_once_it_continues() {
-    let r = drawer_with("stop-planner", "stop-controller@8s,cont-controller@9.5s");
+    let r = drawer_with("stop-planner", "stop-controller@5s,cont-controller@6.5s");
     assert_eq!(restarts(&r, "controller"), 0.0);
     assert!(f(&r, "lowlevel.safe_stops") >= 1.0);
     let unplanned = f(&r, "lowlevel.max_motion_without_plan_ms");
@@ -68,7 +70,7 @@ fn a_frozen_planner_stops_the_robot_and_the_drawer_opens_once_it_continues() {
 
 #[test]
 fn a_ten_times_slower_planner_runs_on_older_plans_and_the_drawer_still_opens() {
-    let r = drawer_with("slow-planner", "slow-controller@6s,normal-controller@10s");
+    let r = drawer_with("slow-planner", "slow-controller@3s,normal-controller@6s");
     assert_eq!(restarts(&r, "controller"), 0.0);
     // one plan per 10 periods (5 ms of simulated time normally): the tracker ran plans up to
     // 50 ms old, well inside their age limit (0.5 s), so it never had to stop
@@ -79,7 +81,7 @@ fn a_ten_times_slower_planner_runs_on_older_plans_and_the_drawer_still_opens() {
 
 #[test]
 fn a_killed_tracker_is_restarted_and_the_drawer_still_opens() {
-    let r = drawer_with("kill-tracker", "kill-lowlevel@8s,restart@8.5s");
+    let r = drawer_with("kill-tracker", "kill-lowlevel@5s,restart@5.5s");
     assert_eq!(restarts(&r, "lowlevel"), 1.0);
     // the bridge's watchdog held the robot while no tracker commanded it
     assert!(f(&r, "simbridge.watchdog_stops") >= 1.0);

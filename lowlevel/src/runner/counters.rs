@@ -159,7 +159,8 @@ impl LoopCounters {
         }
     }
 
-    /// A snapshot for reports.
+    /// A snapshot for the reporter thread's watchdog and statistics (every 100 ms): without
+    /// the lateness histogram, a scan of every bin it does not need.
     pub fn summary(&self, clock: &str) -> TrackerSummary {
         TrackerSummary {
             ticks: self.ticks.load(Ordering::Relaxed),
@@ -193,12 +194,20 @@ impl LoopCounters {
                     (n > 0).then(|| (rejection_name(code as u32).to_string(), n))
                 })
                 .collect(),
+            lateness_histogram_us: Vec::new(),
+        }
+    }
+
+    /// [`Self::summary`] with the lateness histogram, for the run report at exit.
+    pub fn summary_with_histogram(&self, clock: &str) -> TrackerSummary {
+        TrackerSummary {
             lateness_histogram_us: self
                 .lateness_us
                 .bins(10)
                 .into_iter()
                 .map(|(lo, hi, n)| [lo, hi, n as f64])
                 .collect(),
+            ..self.summary(clock)
         }
     }
 }

@@ -338,7 +338,7 @@ pub fn run(args: &LowlevelArgs) -> Result<TrackerSummary, LowlevelError> {
     }
     stop.store(true, Ordering::Relaxed);
     let _ = reporter.join();
-    let summary = counters.summary(clock.as_str());
+    let summary = counters.summary_with_histogram(clock.as_str());
     if let Some(p) = &args.process.stats {
         write_json(p, &summary)?;
     }
