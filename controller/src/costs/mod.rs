@@ -3,5 +3,5 @@
 mod rotation_angle;
 mod terms;
 
-pub use rotation_angle::{acos_fast, rotation_angle_from_trace};
+pub use rotation_angle::rotation_angle_from_trace;
 pub use terms::{JointLimitCost, ObstacleCost, ReachCost, Se3Tracking};

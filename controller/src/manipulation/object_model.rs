@@ -28,8 +28,6 @@ pub struct ObjectModel {
     pub spring: f64,
     /// Share of gravity's torque cancelled by a counterbalance.
     pub counterbalance: f64,
-    /// How far past the bar's centre the grasp point lies along the finger (m).
-    pub grasp_depth: f64,
     /// The panel's centre of mass at zero.
     pub com: V3,
     /// Panel mass (kg).
@@ -92,7 +90,6 @@ impl From<&ObjectConfig> for ObjectModel {
             damping: c.damping,
             spring: c.spring,
             counterbalance: c.counterbalance,
-            grasp_depth: dot(c.grasp_offset, g_dir),
             com,
             mass: c.panel_mass,
             handle: Capsule::from_box(handle_centre, &IDENTITY_AXES, c.handle_size),
@@ -198,9 +195,14 @@ impl ObjectModel {
         let d = sub(*tip, g.p);
         // the grasp frame's columns: x across the gap, y along the bar (hook), z the finger
         let along = |j: usize| d[0] * g.r[j] + d[1] * g.r[3 + j] + d[2] * g.r[6 + j];
-        let bar = sub(self.handle.b, self.handle.a);
+        let (a, b) = (self.handle.a, self.handle.b);
+        let bar = sub(b, a);
         let half_length = 0.5 * dot(bar, bar).sqrt() + self.handle.radius;
-        along(2) > -self.grasp_depth && along(1).abs() < half_length && along(0).abs() < across
+        // how far past the bar's centre the grasp point lies along the finger (at zero)
+        let centre = scale(add(a, b), 0.5);
+        let finger = [self.grasp.r[2], self.grasp.r[5], self.grasp.r[8]];
+        let depth = dot(sub(self.grasp.p, centre), finger);
+        along(2) > -depth && along(1).abs() < half_length && along(0).abs() < across
     }
 
     /// Success: within the tolerance of the target.

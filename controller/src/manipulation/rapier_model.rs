@@ -196,7 +196,7 @@ impl Dynamics for RapierManipulation {
             b.set_next_kinematic_position(hand_pose);
         }
         w.wake_up(self.hand, true);
-        self.object.apply_spring(w);
+        self.object.apply_passive_forces(w);
         w.step();
         let (q, qd) = self.object.read(w);
         let mut deepest = f64::NEG_INFINITY;

@@ -121,7 +121,7 @@ impl ObjectSim {
     /// Applies the joint spring (towards the lower limit) and the counterbalance (the
     /// configured share of gravity's torque about the joint, cancelled) for the next step: a
     /// torque (force) on the panel about (along) the joint axis.
-    pub fn apply_spring(&self, world: &mut PhysicsWorld) {
+    pub fn apply_passive_forces(&self, world: &mut PhysicsWorld) {
         let cfg = &self.config;
         if cfg.spring == 0.0 && cfg.counterbalance == 0.0 {
             return;

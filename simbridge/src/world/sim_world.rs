@@ -122,7 +122,7 @@ impl SimWorld {
                 j.limits.clamp_effort(*f)
             };
         }
-        self.object.apply_spring(&mut self.physics);
+        self.object.apply_passive_forces(&mut self.physics);
         self.apply_push();
         self.physics.step();
     }
