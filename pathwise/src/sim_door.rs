@@ -66,8 +66,10 @@ struct DisturbanceResult {
     /// The hand left the handle (beyond the controller's contact-lost distance).
     knocked_off: bool,
     /// Simulated seconds from the push until the controller had the finger at the handle
-    /// again: its insert or manipulate phase after the hand was knocked off (it may pull the
-    /// object open from the insert phase, before its switch to manipulate).
+    /// again: after the hand was knocked off, the finger hooks the bar again
+    /// (`ObjectModel::hooks`) in the insert or manipulate phase (it may pull the object open
+    /// from the insert phase, before its switch to manipulate, or without leaving it when the
+    /// push came during insertion).
     regrasp_s: Option<f64>,
 }
 
@@ -132,13 +134,6 @@ impl Observer for DoorObserver {
             if p.phase != self.phase {
                 self.phase = p.phase;
                 self.phases.push((self.last_t, phase_name(p.phase)));
-                if p.phase >= 2 {
-                    if let Some(d) = self.disturbance.as_mut().filter(|d| d.regrasp_s.is_none()) {
-                        if d.knocked_off {
-                            d.regrasp_s = Some(self.last_t - d.at_s);
-                        }
-                    }
-                }
             }
             self.stats = p;
         }
@@ -183,9 +178,16 @@ impl Observer for DoorObserver {
                 .map(|i| (tip.p[i] - g.p[i]).powi(2))
                 .sum::<f64>()
                 .sqrt();
-            if let Some(d) = self.disturbance.as_mut().filter(|d| t - d.at_s < 5.0) {
-                d.max_tip_distance_m = d.max_tip_distance_m.max(dist);
-                d.knocked_off |= dist > self.lost_distance;
+            let hooked = self.object.hooks(self.q, &tip.p, self.lost_distance);
+            let in_gap_phase = self.phase >= 2;
+            if let Some(d) = self.disturbance.as_mut() {
+                if t - d.at_s < 5.0 {
+                    d.max_tip_distance_m = d.max_tip_distance_m.max(dist);
+                    d.knocked_off |= dist > self.lost_distance;
+                }
+                if d.knocked_off && d.regrasp_s.is_none() && hooked && in_gap_phase {
+                    d.regrasp_s = Some(t - d.at_s);
+                }
             }
             if sample {
                 // the tip's error in the grasp frame's axes, and its rotation angle
