@@ -65,11 +65,11 @@ struct DisturbanceResult {
     max_tip_distance_m: f64,
     /// The hand left the handle (beyond the controller's contact-lost distance).
     knocked_off: bool,
-    /// Simulated seconds from the push until the controller had the finger at the handle
-    /// again: after the hand was knocked off, the finger hooks the bar again
-    /// (`ObjectModel::hooks`) in the insert or manipulate phase (it may pull the object open
-    /// from the insert phase, before its switch to manipulate, or without leaving it when the
-    /// push came during insertion).
+    /// Simulated seconds from the push until the controller was back at the handle after the
+    /// hand was knocked off: it entered its insert or manipulate phase again, or the finger
+    /// hooks the bar again (`ObjectModel::hooks`) in one of them (a push during insertion
+    /// need not change the phase: the planner may stay in insert and pull the object open
+    /// from there).
     regrasp_s: Option<f64>,
 }
 
@@ -134,6 +134,13 @@ impl Observer for DoorObserver {
             if p.phase != self.phase {
                 self.phase = p.phase;
                 self.phases.push((self.last_t, phase_name(p.phase)));
+                if p.phase >= 2 {
+                    if let Some(d) = self.disturbance.as_mut().filter(|d| d.regrasp_s.is_none()) {
+                        if d.knocked_off {
+                            d.regrasp_s = Some(self.last_t - d.at_s);
+                        }
+                    }
+                }
             }
             self.stats = p;
         }
