@@ -2,35 +2,19 @@
 //! only where a hand can push it, it agrees with the rapier world on a pull, and each cost term
 //! and phase does what the paper's section IV-A says.
 
-use pathwise_controller::kinematic::KinematicManipulator;
+#[path = "scene/mod.rs"]
+mod scene;
+
 use pathwise_controller::manipulation::{
-    in_contact_configuration, ManipulationCost, ManipulationState, ObjectModel, Phase,
-    RapierManipulation, ReducedManipulation,
+    ManipulationCost, ManipulationState, ObjectModel, Phase, RapierManipulation,
+    ReducedManipulation,
 };
 use pathwise_controller::model::{Cost, Dynamics};
-use pathwise_controller::process::ManipulationProblem;
 use pathwise_shared::config::{object_catalogue, HandShapeKind, PathwiseConfig};
-use pathwise_shared::model::SerialChain;
+use scene::setup_at;
 
 fn setup(object: &str) -> (PathwiseConfig, ReducedManipulation, Vec<f64>) {
     setup_at(object, 0.3)
-}
-
-/// The object of the catalogue at `oq`, and the robot's joints with the finger pressing its
-/// bar from behind.
-fn setup_at(object: &str, oq: f64) -> (PathwiseConfig, ReducedManipulation, Vec<f64>) {
-    let mut cfg = PathwiseConfig::default();
-    cfg.sim.object = object_catalogue(None)
-        .unwrap()
-        .into_iter()
-        .find(|o| o.name == object)
-        .unwrap();
-    let desc = cfg.robot_description().unwrap();
-    let robot = KinematicManipulator::holonomic(&desc, &cfg.kinematic).unwrap();
-    let reduced = ManipulationProblem::reduced_model(&cfg, &desc, robot).unwrap();
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link).unwrap();
-    let q = in_contact_configuration(&chain, &cfg.robot.start_q, &reduced.object, oq).unwrap();
-    (cfg, reduced, q)
 }
 
 fn start(m: &ReducedManipulation, q: &[f64], oq: f64) -> ManipulationState {

@@ -317,7 +317,9 @@ pub fn manipulation_problem(object: &str) -> Result<ManipulationBenchProblem, St
         .ok_or("no configuration reaches the handle of this object")?;
     let x0 = reduced.state(robot.state([q[0], q[1], q[2]], &q[3..]), oq, 0.0);
     let mut depth = f64::NEG_INFINITY;
-    reduced.contacts(&x0.robot.ee, &o.motion(oq), |c| depth = depth.max(c.depth));
+    reduced.contacts(&x0.robot.ee, &o.motion(oq), x0.hand_side, |c| {
+        depth = depth.max(c.depth)
+    });
     let mut cost = ManipulationCost::new(
         &cfg.manipulation,
         o.clone(),

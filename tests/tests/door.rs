@@ -68,7 +68,8 @@ fn opens(object: &str, seed: &str) {
 
 #[test]
 fn the_door_swings_open_by_hooking_its_handle() {
-    // 20 of 20 jittered seeds in `pathwise experiments success` (README)
+    // 9 of 10 jittered seeds in `pathwise experiments success`, 11 of 12 runs of this seed
+    // without the jitter (README)
     opens("door", "2");
 }
 
@@ -85,7 +86,7 @@ fn the_shelf_door_swings_open() {
 }
 
 #[test]
-#[ignore = "about 45 s of wall time, and the dishwasher fails most seeds (README); run with --ignored"]
+#[ignore = "about 45 s of wall time; run with --ignored"]
 fn the_dishwasher_flap_is_pulled_down() {
     opens("dishwasher", "2");
 }

@@ -181,6 +181,51 @@ pub struct OrientedBox {
 }
 
 impl OrientedBox {
+    /// Contact of a sphere at `p` with `radius` against a panel worked from its `side` (+1 or
+    /// -1 along the box's thinnest axis): a centre within the panel's outline and not in
+    /// front of that side's face is pushed out through that face, however deep — not through
+    /// the nearest face. A sample moves the hand up to about 1.5 cm per step and nothing stops
+    /// the velocity-tracked hand in the reduced model, so a hand pressing a closed door sinks
+    /// into its 1.6 cm panel and comes out behind it: the nearest face (the back, or the edge)
+    /// then said the hand had pushed the door open from behind, and the planner opened a
+    /// closed shelf door in its rollouts by pressing on its front (while the real door,
+    /// rightly, did not move). Elsewhere as [`Self::sphere_contact`].
+    #[inline]
+    pub fn sphere_contact_sided(&self, p: V3, radius: f64, side: f64) -> ContactPoint {
+        let d = sub(p, self.centre);
+        let ax = |i: usize| [self.axes[i], self.axes[3 + i], self.axes[6 + i]];
+        let local = [dot(d, ax(0)), dot(d, ax(1)), dot(d, ax(2))];
+        let thin = self.thinnest_axis();
+        let within = (0..3).all(|i| i == thin || local[i].abs() <= self.half[i]);
+        if !within || side * local[thin] > self.half[thin] {
+            return self.sphere_contact(p, radius);
+        }
+        ContactPoint {
+            depth: radius + self.half[thin] - side * local[thin],
+            normal: scale(ax(thin), -side),
+            point: p,
+        }
+    }
+
+    /// The side (+1 or -1 along the thinnest axis) of the box's mid-plane that `p` is on.
+    #[inline]
+    pub fn side_of(&self, p: V3) -> f64 {
+        let t = self.thinnest_axis();
+        let axis = [self.axes[t], self.axes[3 + t], self.axes[6 + t]];
+        if dot(sub(p, self.centre), axis) >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        }
+    }
+
+    #[inline]
+    fn thinnest_axis(&self) -> usize {
+        (0..3)
+            .min_by(|&a, &b| self.half[a].total_cmp(&self.half[b]))
+            .expect("three axes")
+    }
+
     /// Contact of a sphere at `p` with `radius` against the box.
     #[inline]
     pub fn sphere_contact(&self, p: V3, radius: f64) -> ContactPoint {
@@ -275,6 +320,38 @@ mod tests {
         let c = b.sphere_contact([-0.005, 0.1, 0.0], 0.01);
         assert!((c.depth - 0.015).abs() < 1e-12);
         assert!((c.normal[0] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_hand_sphere_sunk_into_or_through_a_thin_panel_is_pushed_out_of_its_front() {
+        let b = OrientedBox {
+            centre: [0.0; 3],
+            axes: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+            half: [0.008, 0.15, 0.45],
+        };
+        // 3 mm past the middle, coming from the -x side
+        let p = [0.003, 0.0, 0.0];
+        let nearest = b.sphere_contact(p, 0.01);
+        assert!(nearest.normal[0] < 0.0, "the nearest face is the back one");
+        let c = b.sphere_contact_sided(p, 0.01, -1.0);
+        assert!(
+            (c.normal[0] - 1.0).abs() < 1e-12,
+            "object pushed away from the hand"
+        );
+        assert!((c.depth - (0.01 + 0.011)).abs() < 1e-12);
+        // near the panel's edge the nearest face would be the edge's, across the door's path
+        let c = b.sphere_contact_sided([-0.004, 0.148, 0.0], 0.01, -1.0);
+        assert!((c.normal[0] - 1.0).abs() < 1e-12 && (c.depth - 0.014).abs() < 1e-12);
+        // come out behind it: still pushed from the front, 4 cm deep
+        let c = b.sphere_contact_sided([0.022, 0.0, 0.0], 0.01, -1.0);
+        assert!((c.normal[0] - 1.0).abs() < 1e-12 && (c.depth - 0.04).abs() < 1e-12);
+        // in front of it, or beside its outline: as without a side
+        for p in [[-0.03, 0.0, 0.0], [0.02, 0.2, 0.0]] {
+            assert_eq!(
+                b.sphere_contact_sided(p, 0.01, -1.0),
+                b.sphere_contact(p, 0.01)
+            );
+        }
     }
 
     #[test]

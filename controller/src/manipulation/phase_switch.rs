@@ -75,6 +75,8 @@ pub struct PhaseSwitch {
     pub contact_losses: u32,
     /// Object configuration and time when manipulation began.
     manipulation_start: (f64, f64),
+    /// The last manipulation gave up as stuck (not as lost): reach again from the start.
+    gave_up_stuck: bool,
 }
 
 impl PhaseSwitch {
@@ -93,22 +95,25 @@ impl PhaseSwitch {
             changes: 0,
             contact_losses: 0,
             manipulation_start: (0.0, 0.0),
+            gave_up_stuck: false,
         }
     }
 
     /// Decides the phase at time `t` from the tip frame, the current phase's tracked frame,
-    /// whether the tip hooks the handle ([`super::ObjectModel::hooks`]), the object's
-    /// configuration and the stage cost at the measured state. Returns the new phase when it
-    /// changed.
+    /// the tip's distance from the grasp point when it hooks the handle
+    /// ([`super::ObjectModel::hooks`]; `None`: it does not), the object's configuration and
+    /// the stage cost at the measured state. Returns the new phase when it changed.
     pub fn update(
         &mut self,
         t: f64,
         tip: &Frame,
         tracked: &Frame,
-        hooked: bool,
+        hooked: Option<f64>,
         object_q: f64,
         stage_cost: f64,
     ) -> Option<Phase> {
+        let seated = hooked.is_some_and(|d| d < 2.0 * self.cfg.grasp_tolerance_m);
+        let hooked = hooked.is_some();
         let err = |target: &Frame| {
             Se3Tracking {
                 target: *target,
@@ -122,6 +127,11 @@ impl PhaseSwitch {
         let c = &self.cfg;
         let near = |tol: f64, k: f64| dp < k * tol && da < k * c.orientation_tolerance_rad;
         let next = match self.phase {
+            // the finger is behind the bar at the grasp after all (it slipped past the bar's
+            // end or centreline for a moment, and back): manipulate from where it is. Backing
+            // out to the pre-grasp instead left a counterbalanced flap resting on the finger,
+            // closing, with the pre-grasp out of reach. Not after giving up as stuck.
+            Phase::Approach if seated && !self.gave_up_stuck => Some(Phase::Manipulate),
             Phase::Approach
                 if near(c.approach_tolerance_m, 1.0)
                     || (stalled && near(c.approach_tolerance_m, 2.0)) =>
@@ -143,13 +153,18 @@ impl PhaseSwitch {
             // the object (hooked in name only: pulling would slide it out): reach for it
             // again. Not when a stall comes after the object has moved (a flap held near its
             // target): giving up the hold there lets the object fall back
+            Phase::Manipulate if !hooked => {
+                self.contact_losses += 1;
+                self.gave_up_stuck = false;
+                Some(Phase::Approach)
+            }
             Phase::Manipulate
-                if !hooked
-                    || (stalled
-                        && t - self.manipulation_start.1 >= STUCK_WINDOWS * c.stall_window_s
-                        && (object_q - self.manipulation_start.0).abs() < c.stuck_progress) =>
+                if stalled
+                    && t - self.manipulation_start.1 >= STUCK_WINDOWS * c.stall_window_s
+                    && (object_q - self.manipulation_start.0).abs() < c.stuck_progress =>
             {
                 self.contact_losses += 1;
+                self.gave_up_stuck = true;
                 Some(Phase::Approach)
             }
             _ => None,
@@ -197,27 +212,27 @@ mod tests {
         let grasp = at([1.0, 0.0, 0.0]);
         // far from the pre-grasp: stays
         assert_eq!(
-            sw.update(0.0, &at([0.5, 0.5, 0.0]), &pre, false, 0.0, 10.0),
+            sw.update(0.0, &at([0.5, 0.5, 0.0]), &pre, None, 0.0, 10.0),
             None
         );
         // at the pre-grasp: insert
         assert_eq!(
-            sw.update(0.1, &at([1.0, 0.17, 0.0]), &pre, false, 0.0, 1.0),
+            sw.update(0.1, &at([1.0, 0.17, 0.0]), &pre, None, 0.0, 1.0),
             Some(Phase::Insert)
         );
         // at the grasp: manipulate
         assert_eq!(
-            sw.update(0.2, &at([1.0, 0.005, 0.0]), &grasp, true, 0.0, 0.1),
+            sw.update(0.2, &at([1.0, 0.005, 0.0]), &grasp, Some(0.0), 0.0, 0.1),
             Some(Phase::Manipulate)
         );
         // still near while the object moves: stays
         assert_eq!(
-            sw.update(0.3, &at([1.0, 0.05, 0.0]), &grasp, true, 0.0, 0.1),
+            sw.update(0.3, &at([1.0, 0.05, 0.0]), &grasp, Some(0.0), 0.0, 0.1),
             None
         );
         // knocked off: back to reaching, counted
         assert_eq!(
-            sw.update(0.4, &at([1.0, 0.3, 0.0]), &grasp, false, 0.0, 0.1),
+            sw.update(0.4, &at([1.0, 0.3, 0.0]), &grasp, None, 0.0, 0.1),
             Some(Phase::Approach)
         );
         assert_eq!(sw.contact_losses, 1);
@@ -230,7 +245,7 @@ mod tests {
         let pre = at([1.0, 0.16, 0.0]);
         let grasp = at([1.0, 0.0, 0.0]);
         assert_eq!(
-            sw.update(0.0, &pre, &pre, false, 0.0, 1.0),
+            sw.update(0.0, &pre, &pre, None, 0.0, 1.0),
             Some(Phase::Insert)
         );
         // stuck 10 cm short of the grasp with a flat cost: after two windows, back out
@@ -239,7 +254,7 @@ mod tests {
         let mut next = None;
         while next.is_none() && t < 5.0 {
             t += 0.01;
-            next = sw.update(t, &stuck, &grasp, false, 0.0, 3.0);
+            next = sw.update(t, &stuck, &grasp, None, 0.0, 3.0);
         }
         assert_eq!(next, Some(Phase::Approach));
         assert!(
@@ -249,34 +264,62 @@ mod tests {
         // hooked, the object pulled from 0 to 1.2 and then stuck there (the cost flat) for
         // 10 s: it keeps holding
         let mut sw = PhaseSwitch::new(&cfg);
-        sw.update(0.0, &pre, &pre, false, 0.0, 1.0);
-        sw.update(0.1, &grasp, &grasp, true, 0.0, 1.0);
+        sw.update(0.0, &pre, &pre, None, 0.0, 1.0);
+        sw.update(0.1, &grasp, &grasp, Some(0.0), 0.0, 1.0);
         assert_eq!(sw.phase, Phase::Manipulate);
         let resting_on_the_bar = at([1.0, 0.05, 0.0]);
         for i in 0..1000 {
             let t = 0.1 + i as f64 * 0.01;
             assert_eq!(
-                sw.update(t, &resting_on_the_bar, &grasp, true, 1.2, 2.0),
+                sw.update(t, &resting_on_the_bar, &grasp, Some(0.0), 1.2, 2.0),
                 None
             );
         }
         // the moment the finger is off the bar, it reaches again
         assert_eq!(
-            sw.update(10.2, &resting_on_the_bar, &grasp, false, 1.2, 2.0),
+            sw.update(10.2, &resting_on_the_bar, &grasp, None, 1.2, 2.0),
             Some(Phase::Approach)
         );
         assert_eq!(sw.contact_losses, 1);
         // hooked but the object never moves: once the cost stalls, it reaches again
         let mut sw = PhaseSwitch::new(&cfg);
-        sw.update(0.0, &pre, &pre, false, 0.3, 1.0);
-        sw.update(0.1, &grasp, &grasp, true, 0.3, 1.0);
+        sw.update(0.0, &pre, &pre, None, 0.3, 1.0);
+        sw.update(0.1, &grasp, &grasp, Some(0.0), 0.3, 1.0);
         let mut t = 0.1;
         let mut next = None;
         while next.is_none() && t < 10.0 {
             t += 0.01;
-            next = sw.update(t, &resting_on_the_bar, &grasp, true, 0.31, 2.0);
+            next = sw.update(t, &resting_on_the_bar, &grasp, Some(0.0), 0.31, 2.0);
         }
         assert_eq!(next, Some(Phase::Approach));
         assert!(t >= 5.0 * cfg.stall_window_s, "given five windows: {t}");
+        // given up as stuck, it backs out even with the finger still seated at the grasp
+        for i in 1..100 {
+            let t = t + i as f64 * 0.01;
+            assert_eq!(sw.update(t, &grasp, &pre, Some(0.0), 0.31, 2.0), None);
+        }
+    }
+
+    #[test]
+    fn a_finger_seated_behind_the_bar_right_after_a_loss_manipulates_again() {
+        let cfg = ManipulationConfig::default();
+        let mut sw = PhaseSwitch::new(&cfg);
+        let pre = at([1.0, 0.16, 0.0]);
+        let grasp = at([1.0, 0.0, 0.0]);
+        sw.update(0.0, &pre, &pre, None, 0.0, 1.0);
+        sw.update(0.1, &grasp, &grasp, Some(0.0), 0.0, 1.0);
+        // off the bar's end for a moment: lost
+        assert_eq!(
+            sw.update(0.2, &grasp, &grasp, None, 1.4, 1.0),
+            Some(Phase::Approach)
+        );
+        // hooking 10 cm from the grasp point is not seated: it keeps reaching
+        assert_eq!(sw.update(0.3, &grasp, &pre, Some(0.1), 1.4, 1.0), None);
+        // back behind the bar 4 cm from the grasp point (within twice the grasp tolerance)
+        assert_eq!(
+            sw.update(0.4, &grasp, &pre, Some(0.04), 1.4, 1.0),
+            Some(Phase::Manipulate)
+        );
+        assert_eq!(sw.contact_losses, 1);
     }
 }

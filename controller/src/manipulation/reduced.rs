@@ -5,7 +5,7 @@
 //! velocity-tracked arm is far stiffer than a door). About 0.3 us per step; rapier's world
 //! (`RapierManipulation`) stays the ground truth it is validated against.
 
-use super::geometry::{capsule_capsule, dot, ContactPoint, OrientedBox, V3};
+use super::geometry::{capsule_capsule, dot, norm, ContactPoint, OrientedBox, V3};
 use super::hand::{HandGeometry, MAX_HAND_CAPSULES};
 use super::object_model::ObjectModel;
 use super::wrist::WristGeometry;
@@ -33,6 +33,9 @@ pub struct ManipulationState {
     pub wrist_collision: f64,
     /// Steps rolled out from the start state (0: the start state itself).
     pub step: u32,
+    /// The side of the panel (+1 or -1 along its thinnest axis, in the panel's own frame) the
+    /// hand's tip was on in the start state: it cannot pass through the panel in a rollout.
+    pub hand_side: f64,
 }
 
 /// The base's footprint: a box in the base frame.
@@ -69,6 +72,14 @@ pub struct ReducedManipulation {
     pub wrist: Option<WristGeometry>,
 }
 
+/// A contact moves the object only when its normal is within about 78 degrees of the contact
+/// point's path (normal . J >= this fraction of |J|). A normal nearly across the path — a
+/// hand sphere against the panel's edge face, a finger pressing along the bar — would need
+/// the object to swing a long way for a little depth (depth / (n . J)): with the old bound
+/// (n . J < 0.001) the model moved a closed shelf door by up to a radian in one step for 7 mm
+/// on its edge. A real contact that steep jams: it counts as blocked.
+const WEDGE_COS: f64 = 0.2;
+
 /// Points of the panel's mid-plane checked against the base: corners and edge midpoints.
 const PANEL_SAMPLES: [(f64, f64); 8] = [
     (-1.0, -1.0),
@@ -93,17 +104,25 @@ impl ReducedManipulation {
             base_collision: 0.0,
             wrist_collision: 0.0,
             step: 0,
+            hand_side: self.panel_at(&self.object.motion(q)).side_of(robot.ee.p),
         };
         s.base_collision = self.base_collision(&s);
         s.wrist_collision = self.wrist_collision(&s);
         s
     }
 
-    /// Contact points of the hand at tip frame `tip` against the object at motion `m`:
-    /// calls `f` for each hand capsule's contact with the handle and each sphere of the
-    /// hand's capsule ends against the panel.
+    /// Contact points of the hand at tip frame `tip` against the object at motion `m`, the
+    /// hand on the panel's `hand_side` ([`ManipulationState::hand_side`]): calls `f` for each
+    /// hand capsule's contact with the handle and each sphere of the hand's capsule ends
+    /// against the panel.
     #[inline]
-    pub fn contacts(&self, tip: &Frame, m: &Frame, mut f: impl FnMut(ContactPoint)) {
+    pub fn contacts(
+        &self,
+        tip: &Frame,
+        m: &Frame,
+        hand_side: f64,
+        mut f: impl FnMut(ContactPoint),
+    ) {
         let mut placed = [Capsule {
             a: [0.0; 3],
             b: [0.0; 3],
@@ -119,8 +138,8 @@ impl ReducedManipulation {
         let panel = self.panel_at(m);
         for c in &placed[..self.hand.n] {
             f(capsule_capsule(c, &handle));
-            f(panel.sphere_contact(c.a, c.radius));
-            f(panel.sphere_contact(c.b, c.radius));
+            f(panel.sphere_contact_sided(c.a, c.radius, hand_side));
+            f(panel.sphere_contact_sided(c.b, c.radius, hand_side));
         }
     }
 
@@ -208,15 +227,16 @@ impl Dynamics for ReducedManipulation {
             let object = &self.object;
             let mut dq_total = 0.0;
             let mut residual: f64 = 0.0;
-            self.contacts(&tip, &m, |c| {
+            self.contacts(&tip, &m, s.hand_side, |c| {
                 if pass == 0 {
                     deepest = deepest.max(c.depth);
                 }
                 if c.depth <= 0.0 {
                     return;
                 }
-                let a = dot(c.normal, object.point_jacobian(c.point));
-                if a.abs() < 1e-3 {
+                let j = object.point_jacobian(c.point);
+                let a = dot(c.normal, j);
+                if a.abs() < WEDGE_COS * norm(j).max(1e-3) {
                     residual = residual.max(c.depth);
                     return;
                 }

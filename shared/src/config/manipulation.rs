@@ -81,7 +81,12 @@ pub struct ManipulationConfig {
     /// Manipulation: translation tracking weight (stay on the handle). Default 100 (the
     /// paper's 1 lets the finger slide off the bar in our world).
     pub manip_w_lin: f64,
-    /// Manipulation: rotation tracking weight. Default 10 (paper 0).
+    /// Manipulation: rotation tracking weight. Default 4 (paper 0). At 10 the grasp frame's
+    /// orientation, which turns with the object, held the last tenth of a radian back (the
+    /// dishwasher flap at 1.42 rad with the finger 35 degrees off it and the wrist at its
+    /// limit, the shelf door at 1.50): 8 of 10 jittered shelf-door runs and 0 of 5 dishwasher
+    /// runs succeeded. At 2 the freer hand wedged against the door and, slipping, flung it past
+    /// its target in 2 of 10 runs (44 of 50 runs over the five objects); at 4, 48 of 50.
     pub manip_w_ang: f64,
     /// Manipulation: weight of the squared withdrawal of the tip along the finger (out of the
     /// gap, towards the bar), on top of the tracking: the object does not care where along
@@ -164,7 +169,7 @@ impl Default for ManipulationConfig {
             reach_w_lin: 100.0,
             reach_w_ang: 10.0,
             manip_w_lin: 100.0,
-            manip_w_ang: 10.0,
+            manip_w_ang: 4.0,
             manip_withdrawal_weight: 0.0,
             contact_weight: 10.0,
             blocked_weight: 100.0,
