@@ -191,6 +191,12 @@ impl ObjectModel {
     /// pulling the bar rests against it, about the gap's half width off the grasp point, so
     /// the distance to the grasp point alone does not tell a hooked finger from a lost one.
     pub fn hooks(&self, q: f64, tip: &[f64; 3], across: f64) -> bool {
+        self.hook_distance(q, tip, across).is_some()
+    }
+
+    /// The tip's distance from the grasp point when it hooks the handle ([`Self::hooks`]);
+    /// `None` when it does not.
+    pub fn hook_distance(&self, q: f64, tip: &[f64; 3], across: f64) -> Option<f64> {
         let g = self.grasp_at(q);
         let d = sub(*tip, g.p);
         // the grasp frame's columns: x across the gap, y along the bar (hook), z the finger
@@ -202,7 +208,8 @@ impl ObjectModel {
         let centre = scale(add(a, b), 0.5);
         let finger = [self.grasp.r[2], self.grasp.r[5], self.grasp.r[8]];
         let depth = dot(sub(self.grasp.p, centre), finger);
-        along(2) > -depth && along(1).abs() < half_length && along(0).abs() < across
+        (along(2) > -depth && along(1).abs() < half_length && along(0).abs() < across)
+            .then(|| dot(d, d).sqrt())
     }
 
     /// Success: within the tolerance of the target.

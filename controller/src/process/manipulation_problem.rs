@@ -117,12 +117,7 @@ where
         let hooked = self
             .cost
             .object
-            .hooks(x0.object_q, &x0.robot.ee.p, across)
-            .then(|| {
-                let g = self.cost.object.grasp_at(x0.object_q).p;
-                let e = x0.robot.ee.p;
-                ((e[0] - g[0]).powi(2) + (e[1] - g[1]).powi(2) + (e[2] - g[2]).powi(2)).sqrt()
-            });
+            .hook_distance(x0.object_q, &x0.robot.ee.p, across);
         let stage = self.cost.stage(x0, &[], 0);
         let q = x0.object_q;
         if let Some(p) = self
