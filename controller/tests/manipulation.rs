@@ -10,7 +10,9 @@ use pathwise_controller::manipulation::{
     ReducedManipulation,
 };
 use pathwise_controller::model::{Cost, Dynamics};
-use pathwise_shared::config::{object_catalogue, HandShapeKind, PathwiseConfig};
+use pathwise_shared::config::{
+    object_catalogue, HandShapeKind, ManipulationConfig, PathwiseConfig,
+};
 use scene::setup_at;
 
 fn setup(object: &str) -> (PathwiseConfig, ReducedManipulation, Vec<f64>) {
@@ -19,6 +21,19 @@ fn setup(object: &str) -> (PathwiseConfig, ReducedManipulation, Vec<f64>) {
 
 fn start(m: &ReducedManipulation, q: &[f64], oq: f64) -> ManipulationState {
     m.state(m.robot.state([q[0], q[1], q[2]], &q[3..]), oq, 0.0)
+}
+
+/// The task's cost with the weights of `manip`, in `phase`.
+fn phase_cost(
+    manip: &ManipulationConfig,
+    cfg: &PathwiseConfig,
+    m: &ReducedManipulation,
+    phase: Phase,
+) -> ManipulationCost {
+    let mut cost =
+        ManipulationCost::new(manip, m.object.clone(), &m.robot, &cfg.robot.start_q[3..]);
+    cost.phase = phase;
+    cost
 }
 
 /// Inputs moving the base (and with it the hand) by `v` in the world.
@@ -165,11 +180,17 @@ fn each_phase_weighs_what_the_paper_says() {
         approach > insert + 1.0,
         "approach {approach} insert {insert}"
     );
-    // touching the object while reaching costs the contact indicator
+    // touching the object while reaching costs the contact indicator, less while inserting
+    // the finger into the gap
     let mut touching = at_handle;
     touching.contact_depth = 0.001;
     assert!(
-        (cost.stage(&touching, &[], 0) - insert - cfg.manipulation.contact_weight).abs() < 1e-9
+        (cost.stage(&touching, &[], 0) - insert - cfg.manipulation.insert_contact_weight).abs()
+            < 1e-9
+    );
+    cost.phase = Phase::Approach;
+    assert!(
+        (cost.stage(&touching, &[], 0) - approach - cfg.manipulation.contact_weight).abs() < 1e-9
     );
     // manipulation: the object's error counts, contact does not
     cost.phase = Phase::Manipulate;
@@ -196,15 +217,44 @@ fn each_phase_weighs_what_the_paper_says() {
 }
 
 #[test]
+fn withdrawing_the_finger_out_of_the_gap_costs_only_beyond_the_free_length() {
+    let (cfg, m, q) = setup("door");
+    let cost = phase_cost(&cfg.manipulation, &cfg, &m, Phase::Manipulate);
+    let at_handle = start(&m, &q, 0.3);
+    let g = m.object.grasp_at(0.3);
+    let finger = [g.r[2], g.r[5], g.r[8]];
+    // the tip moved by `d` along the finger (negative: out of the gap), nothing else changed
+    let moved = |d: f64| {
+        let mut s = at_handle;
+        s.robot.ee = g;
+        for i in 0..3 {
+            s.robot.ee.p[i] += d * finger[i];
+        }
+        s
+    };
+    let mut without = cfg.manipulation.clone();
+    without.manip_withdrawal_weight = 0.0;
+    let plain = phase_cost(&without, &cfg, &m, Phase::Manipulate);
+    let extra = |d: f64| cost.stage(&moved(d), &[], 0) - plain.stage(&moved(d), &[], 0);
+    let free = cfg.manipulation.manip_withdrawal_free_m;
+    // deeper into the gap, or out by less than the free length: nothing
+    for d in [0.01, 0.0, -0.5 * free] {
+        assert!(extra(d).abs() < 1e-9, "{d}: {}", extra(d));
+    }
+    // beyond it: the barrier, quadratic in the excess
+    let out = 0.02;
+    let want = cfg.manipulation.manip_withdrawal_weight * out * out;
+    assert!(
+        (extra(-(free + out)) - want).abs() < 1e-6,
+        "{} vs {want}",
+        extra(-(free + out))
+    );
+}
+
+#[test]
 fn the_hook_may_point_either_way_along_the_bar() {
     let (cfg, m, _) = setup("door");
-    let mut cost = ManipulationCost::new(
-        &cfg.manipulation,
-        m.object.clone(),
-        &m.robot,
-        &cfg.robot.start_q[3..],
-    );
-    cost.phase = Phase::Insert;
+    let cost = phase_cost(&cfg.manipulation, &cfg, &m, Phase::Insert);
     let g = m.object.grasp_at(0.3);
     let mut turned = g;
     for row in 0..3 {

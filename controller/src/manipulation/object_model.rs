@@ -212,6 +212,18 @@ impl ObjectModel {
             .then(|| dot(d, d).sqrt())
     }
 
+    /// Whether the object, let go at `q`, stays there: no spring or weight torque (under
+    /// 0.1 N m or N) to move it.
+    pub fn stays_if_released(&self, q: f64) -> bool {
+        self.passive_force(q, &self.motion(q)).abs() < 0.1
+    }
+
+    /// Past the target by more than the tolerance, on the far side from the lower limit
+    /// (where the objects start: closed): flung or pulled too far.
+    pub fn past_target(&self, q: f64) -> bool {
+        (q - self.target) * (self.target - self.limits[0]).signum() > self.tolerance
+    }
+
     /// Success: within the tolerance of the target.
     pub fn at_target(&self, q: f64) -> bool {
         (q - self.target).abs() <= self.tolerance
@@ -295,5 +307,19 @@ mod tests {
             (q, qd) = door.free_step(q, qd, 0.01);
         }
         assert!(qd.abs() < 1e-6 && q > 0.5 && q < 1.7);
+    }
+
+    #[test]
+    fn only_an_object_beyond_its_target_and_tolerance_is_past_it() {
+        for c in object_catalogue(None).unwrap() {
+            let m = ObjectModel::from(&c);
+            let beyond = m.target + 1.5 * m.tolerance;
+            assert!(m.past_target(beyond), "{}", c.name);
+            assert!(!m.past_target(m.target + 0.5 * m.tolerance), "{}", c.name);
+            assert!(!m.past_target(m.limits[0]), "{}", c.name);
+            // only the counterbalanced flap moves by itself when let go
+            let stays = m.stays_if_released(m.target);
+            assert_eq!(stays, c.name != "dishwasher", "{}", c.name);
+        }
     }
 }

@@ -62,6 +62,12 @@ impl StallDetector {
 /// shelf door often takes more than the two a stall needs).
 const STUCK_WINDOWS: f64 = 5.0;
 
+/// Seconds a hooked manipulation of an object that stays where it is released may go without
+/// bringing the object `stuck_progress` nearer its target before it lets go and grasps anew.
+/// Shelf doors hooked at 1.3 rad sat there for 40 s, the planner's model pulling them open and
+/// the world's door not moving; a slow last tenth of a radian takes up to 13 s.
+const NO_PROGRESS_S: f64 = 15.0;
+
 /// The phase machine.
 #[derive(Debug, Clone)]
 pub struct PhaseSwitch {
@@ -77,6 +83,11 @@ pub struct PhaseSwitch {
     manipulation_start: (f64, f64),
     /// The last manipulation gave up as stuck (not as lost): reach again from the start.
     gave_up_stuck: bool,
+    /// The object's smallest distance from its target in this manipulation, and when it
+    /// came `stuck_progress` nearer than the one before.
+    progress: (f64, f64),
+    /// The object's target configuration (rad or m).
+    pub target: f64,
 }
 
 impl PhaseSwitch {
@@ -84,6 +95,12 @@ impl PhaseSwitch {
     /// (`manipulation.lost_distance_m`).
     pub fn lost_distance_m(&self) -> f64 {
         self.cfg.lost_distance_m
+    }
+
+    /// Distance from the grasp point within which the tip counts as seated in the gap (m):
+    /// twice `manipulation.grasp_tolerance_m`.
+    pub fn seated_distance_m(&self) -> f64 {
+        2.0 * self.cfg.grasp_tolerance_m
     }
 
     /// Starts in [`Phase::Approach`].
@@ -96,13 +113,20 @@ impl PhaseSwitch {
             contact_losses: 0,
             manipulation_start: (0.0, 0.0),
             gave_up_stuck: false,
+            progress: (f64::INFINITY, 0.0),
+            target: f64::NAN,
         }
     }
 
     /// Decides the phase at time `t` from the tip frame, the current phase's tracked frame,
     /// the tip's distance from the grasp point when it hooks the handle
-    /// ([`super::ObjectModel::hooks`]; `None`: it does not), the object's configuration and
-    /// the stage cost at the measured state. Returns the new phase when it changed.
+    /// ([`super::ObjectModel::hooks`]; `None`: it does not), the object's configuration, the
+    /// stage cost at the measured state, and whether the object is past its target (beyond
+    /// the tolerance, away from where it started: flung) with the tip in the gap, within
+    /// twice the grasp tolerance of the grasp point, and whether the object stays where it is
+    /// when let go at its configuration (no spring or weight torque: a door on a vertical
+    /// hinge, a drawer; a counterbalanced flap closes). Returns the new phase when it changed.
+    #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
         t: f64,
@@ -111,8 +135,14 @@ impl PhaseSwitch {
         hooked: Option<f64>,
         object_q: f64,
         stage_cost: f64,
+        past_target_in_gap: bool,
+        stays_if_released: bool,
     ) -> Option<Phase> {
-        let seated = hooked.is_some_and(|d| d < 2.0 * self.cfg.grasp_tolerance_m);
+        let error = (object_q - self.target).abs();
+        if self.phase == Phase::Manipulate && error < self.progress.0 - self.cfg.stuck_progress {
+            self.progress = (error, t);
+        }
+        let seated = hooked.is_some_and(|d| d < self.seated_distance_m());
         let hooked = hooked.is_some();
         let err = |target: &Frame| {
             Se3Tracking {
@@ -132,6 +162,11 @@ impl PhaseSwitch {
             // out to the pre-grasp instead left a counterbalanced flap resting on the finger,
             // closing, with the pre-grasp out of reach. Not after giving up as stuck.
             Phase::Approach if seated && !self.gave_up_stuck => Some(Phase::Manipulate),
+            // flung past the target (the hand slipped off a door it was pulling hard): a hook
+            // cannot pull it back, but the finger in the gap can push the panel. Reaching for
+            // the grasp instead kept a door at its stop for the rest of a run, its insertion
+            // stalling 5 cm short with the wrist at its limit
+            Phase::Approach | Phase::Insert if past_target_in_gap => Some(Phase::Manipulate),
             Phase::Approach
                 if near(c.approach_tolerance_m, 1.0)
                     || (stalled && near(c.approach_tolerance_m, 2.0)) =>
@@ -153,7 +188,7 @@ impl PhaseSwitch {
             // the object (hooked in name only: pulling would slide it out): reach for it
             // again. Not when a stall comes after the object has moved (a flap held near its
             // target): giving up the hold there lets the object fall back
-            Phase::Manipulate if !hooked => {
+            Phase::Manipulate if !hooked && !past_target_in_gap => {
                 self.contact_losses += 1;
                 self.gave_up_stuck = false;
                 Some(Phase::Approach)
@@ -167,11 +202,19 @@ impl PhaseSwitch {
                 self.gave_up_stuck = true;
                 Some(Phase::Approach)
             }
+            // hooked, and the object has not come nearer its target for a long while: let go
+            // and grasp anew from the pre-grasp (only where letting go loses nothing)
+            Phase::Manipulate if stays_if_released && t - self.progress.1 >= NO_PROGRESS_S => {
+                self.contact_losses += 1;
+                self.gave_up_stuck = true;
+                Some(Phase::Approach)
+            }
             _ => None,
         };
         if let Some(p) = next {
             if p == Phase::Manipulate {
                 self.manipulation_start = (object_q, t);
+                self.progress = (error, t);
             }
             self.phase = p;
             self.changes += 1;
@@ -204,6 +247,19 @@ mod tests {
         }
     }
 
+    /// A switch taken through approach and insert into manipulation with the object at `q`
+    /// (target 1.57), and the pre-grasp and grasp frames it used.
+    fn manipulating(q: f64, stays: bool) -> (PhaseSwitch, Frame, Frame) {
+        let mut sw = PhaseSwitch::new(&ManipulationConfig::default());
+        sw.target = 1.57;
+        let pre = at([1.0, 0.16, 0.0]);
+        let grasp = at([1.0, 0.0, 0.0]);
+        sw.update(0.0, &pre, &pre, None, q, 1.0, false, stays);
+        sw.update(0.1, &grasp, &grasp, Some(0.0), q, 1.0, false, stays);
+        assert_eq!(sw.phase, Phase::Manipulate);
+        (sw, pre, grasp)
+    }
+
     #[test]
     fn phases_follow_the_tip_and_fall_back_when_the_handle_is_lost() {
         let cfg = ManipulationConfig::default();
@@ -212,27 +268,52 @@ mod tests {
         let grasp = at([1.0, 0.0, 0.0]);
         // far from the pre-grasp: stays
         assert_eq!(
-            sw.update(0.0, &at([0.5, 0.5, 0.0]), &pre, None, 0.0, 10.0),
+            sw.update(
+                0.0,
+                &at([0.5, 0.5, 0.0]),
+                &pre,
+                None,
+                0.0,
+                10.0,
+                false,
+                false
+            ),
             None
         );
         // at the pre-grasp: insert
         assert_eq!(
-            sw.update(0.1, &at([1.0, 0.17, 0.0]), &pre, None, 0.0, 1.0),
+            sw.update(
+                0.1,
+                &at([1.0, 0.17, 0.0]),
+                &pre,
+                None,
+                0.0,
+                1.0,
+                false,
+                false
+            ),
             Some(Phase::Insert)
         );
         // at the grasp: manipulate
-        assert_eq!(
-            sw.update(0.2, &at([1.0, 0.005, 0.0]), &grasp, Some(0.0), 0.0, 0.1),
-            Some(Phase::Manipulate)
-        );
+        let (at_grasp, near) = (at([1.0, 0.005, 0.0]), at([1.0, 0.05, 0.0]));
+        let hooked = |sw: &mut PhaseSwitch, t: f64, tip: &Frame| {
+            sw.update(t, tip, &grasp, Some(0.0), 0.0, 0.1, false, false)
+        };
+        assert_eq!(hooked(&mut sw, 0.2, &at_grasp), Some(Phase::Manipulate));
         // still near while the object moves: stays
-        assert_eq!(
-            sw.update(0.3, &at([1.0, 0.05, 0.0]), &grasp, Some(0.0), 0.0, 0.1),
-            None
-        );
+        assert_eq!(hooked(&mut sw, 0.3, &near), None);
         // knocked off: back to reaching, counted
         assert_eq!(
-            sw.update(0.4, &at([1.0, 0.3, 0.0]), &grasp, None, 0.0, 0.1),
+            sw.update(
+                0.4,
+                &at([1.0, 0.3, 0.0]),
+                &grasp,
+                None,
+                0.0,
+                0.1,
+                false,
+                false
+            ),
             Some(Phase::Approach)
         );
         assert_eq!(sw.contact_losses, 1);
@@ -245,7 +326,7 @@ mod tests {
         let pre = at([1.0, 0.16, 0.0]);
         let grasp = at([1.0, 0.0, 0.0]);
         assert_eq!(
-            sw.update(0.0, &pre, &pre, None, 0.0, 1.0),
+            sw.update(0.0, &pre, &pre, None, 0.0, 1.0, false, false),
             Some(Phase::Insert)
         );
         // stuck 10 cm short of the grasp with a flat cost: after two windows, back out
@@ -254,7 +335,7 @@ mod tests {
         let mut next = None;
         while next.is_none() && t < 5.0 {
             t += 0.01;
-            next = sw.update(t, &stuck, &grasp, None, 0.0, 3.0);
+            next = sw.update(t, &stuck, &grasp, None, 0.0, 3.0, false, false);
         }
         assert_eq!(next, Some(Phase::Approach));
         assert!(
@@ -264,62 +345,158 @@ mod tests {
         // hooked, the object pulled from 0 to 1.2 and then stuck there (the cost flat) for
         // 10 s: it keeps holding
         let mut sw = PhaseSwitch::new(&cfg);
-        sw.update(0.0, &pre, &pre, None, 0.0, 1.0);
-        sw.update(0.1, &grasp, &grasp, Some(0.0), 0.0, 1.0);
+        sw.update(0.0, &pre, &pre, None, 0.0, 1.0, false, false);
+        sw.update(0.1, &grasp, &grasp, Some(0.0), 0.0, 1.0, false, false);
         assert_eq!(sw.phase, Phase::Manipulate);
         let resting_on_the_bar = at([1.0, 0.05, 0.0]);
         for i in 0..1000 {
             let t = 0.1 + i as f64 * 0.01;
             assert_eq!(
-                sw.update(t, &resting_on_the_bar, &grasp, Some(0.0), 1.2, 2.0),
+                sw.update(
+                    t,
+                    &resting_on_the_bar,
+                    &grasp,
+                    Some(0.0),
+                    1.2,
+                    2.0,
+                    false,
+                    false
+                ),
                 None
             );
         }
         // the moment the finger is off the bar, it reaches again
         assert_eq!(
-            sw.update(10.2, &resting_on_the_bar, &grasp, None, 1.2, 2.0),
+            sw.update(
+                10.2,
+                &resting_on_the_bar,
+                &grasp,
+                None,
+                1.2,
+                2.0,
+                false,
+                false
+            ),
             Some(Phase::Approach)
         );
         assert_eq!(sw.contact_losses, 1);
         // hooked but the object never moves: once the cost stalls, it reaches again
         let mut sw = PhaseSwitch::new(&cfg);
-        sw.update(0.0, &pre, &pre, None, 0.3, 1.0);
-        sw.update(0.1, &grasp, &grasp, Some(0.0), 0.3, 1.0);
-        let mut t = 0.1;
+        sw.update(0.0, &pre, &pre, None, 0.3, 1.0, false, false);
+        sw.update(0.1, &grasp, &grasp, Some(0.0), 0.3, 1.0, false, false);
+        let mut t: f64 = 0.1;
         let mut next = None;
         while next.is_none() && t < 10.0 {
             t += 0.01;
-            next = sw.update(t, &resting_on_the_bar, &grasp, Some(0.0), 0.31, 2.0);
+            next = sw.update(
+                t,
+                &resting_on_the_bar,
+                &grasp,
+                Some(0.0),
+                0.31,
+                2.0,
+                false,
+                false,
+            );
         }
         assert_eq!(next, Some(Phase::Approach));
         assert!(t >= 5.0 * cfg.stall_window_s, "given five windows: {t}");
         // given up as stuck, it backs out even with the finger still seated at the grasp
         for i in 1..100 {
             let t = t + i as f64 * 0.01;
-            assert_eq!(sw.update(t, &grasp, &pre, Some(0.0), 0.31, 2.0), None);
+            assert_eq!(
+                sw.update(t, &grasp, &pre, Some(0.0), 0.31, 2.0, false, false),
+                None
+            );
         }
     }
 
     #[test]
     fn a_finger_seated_behind_the_bar_right_after_a_loss_manipulates_again() {
-        let cfg = ManipulationConfig::default();
-        let mut sw = PhaseSwitch::new(&cfg);
-        let pre = at([1.0, 0.16, 0.0]);
-        let grasp = at([1.0, 0.0, 0.0]);
-        sw.update(0.0, &pre, &pre, None, 0.0, 1.0);
-        sw.update(0.1, &grasp, &grasp, Some(0.0), 0.0, 1.0);
+        let (mut sw, pre, grasp) = manipulating(0.0, false);
         // off the bar's end for a moment: lost
         assert_eq!(
-            sw.update(0.2, &grasp, &grasp, None, 1.4, 1.0),
+            sw.update(0.2, &grasp, &grasp, None, 1.4, 1.0, false, false),
             Some(Phase::Approach)
         );
         // hooking 10 cm from the grasp point is not seated: it keeps reaching
-        assert_eq!(sw.update(0.3, &grasp, &pre, Some(0.1), 1.4, 1.0), None);
+        assert_eq!(
+            sw.update(0.3, &grasp, &pre, Some(0.1), 1.4, 1.0, false, false),
+            None
+        );
         // back behind the bar 4 cm from the grasp point (within twice the grasp tolerance)
         assert_eq!(
-            sw.update(0.4, &grasp, &pre, Some(0.04), 1.4, 1.0),
+            sw.update(0.4, &grasp, &pre, Some(0.04), 1.4, 1.0, false, false),
             Some(Phase::Manipulate)
         );
         assert_eq!(sw.contact_losses, 1);
+    }
+
+    #[test]
+    fn a_door_flung_past_its_target_is_pushed_back_from_the_gap_without_hooking() {
+        let cfg = ManipulationConfig::default();
+        let (mut sw, pre, grasp) = manipulating(1.5, false);
+        // slipped off the bar while the door swung to its stop, the tip still in the gap:
+        // it keeps manipulating (pushing the panel back), not counted as a loss
+        let short = at([1.0, 0.05, 0.0]);
+        assert_eq!(
+            sw.update(0.2, &short, &grasp, None, 1.7, 1.0, true, false),
+            None
+        );
+        assert_eq!(sw.contact_losses, 0);
+        // back within the tolerance and not hooking: lost, reach again
+        assert_eq!(
+            sw.update(0.3, &short, &grasp, None, 1.6, 1.0, false, false),
+            Some(Phase::Approach)
+        );
+        // reaching (or inserting) with the door flung and the tip in the gap: manipulate
+        assert_eq!(
+            sw.update(0.4, &short, &pre, None, 1.7, 1.0, true, false),
+            Some(Phase::Manipulate)
+        );
+        let mut sw = PhaseSwitch::new(&cfg);
+        sw.update(0.0, &pre, &pre, None, 1.7, 1.0, false, false);
+        assert_eq!(sw.phase, Phase::Insert);
+        assert_eq!(
+            sw.update(0.1, &short, &grasp, None, 1.7, 1.0, true, false),
+            Some(Phase::Manipulate)
+        );
+    }
+
+    #[test]
+    fn a_hooked_door_that_stops_coming_nearer_its_target_is_grasped_anew() {
+        // pulled to 1.3 in 10 s, then held there: let go 15 s after the last progress
+        let (mut sw, _, grasp) = manipulating(0.0, true);
+        let mut t: f64 = 0.1;
+        let mut next = None;
+        while next.is_none() && t < 40.0 {
+            t += 0.01;
+            let q = (0.13 * t).min(1.3);
+            next = sw.update(t, &grasp, &grasp, Some(0.0), q, 1.0, false, true);
+        }
+        assert_eq!(next, Some(Phase::Approach));
+        assert!(
+            (t - 25.0).abs() < 0.5,
+            "15 s after reaching 1.3 at 10 s: {t}"
+        );
+        // a slow pull that keeps coming nearer (0.06 rad every 12 s) is never given up
+        let (mut sw, _, grasp) = manipulating(0.0, true);
+        for i in 0..6000 {
+            let t = 0.1 + i as f64 * 0.01;
+            let q = 1.0 + 0.06 * (t / 12.0).floor();
+            assert_eq!(
+                sw.update(t, &grasp, &grasp, Some(0.0), q, 1.0, false, true),
+                None
+            );
+        }
+        // nor one that would move by itself when let go (the counterbalanced flap)
+        let (mut sw, _, grasp) = manipulating(0.0, true);
+        for i in 0..4000 {
+            let t = 0.1 + i as f64 * 0.01;
+            assert_eq!(
+                sw.update(t, &grasp, &grasp, Some(0.0), 1.3, 1.0, false, false),
+                None
+            );
+        }
     }
 }

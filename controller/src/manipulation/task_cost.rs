@@ -221,20 +221,27 @@ impl Cost<ManipulationState> for ManipulationCost {
         }
         match self.phase {
             // collision avoidance while reaching (eq. 26): the hand touches nothing
-            Phase::Approach | Phase::Insert => {
+            Phase::Approach => {
                 if x.contact_depth > 0.0 {
                     c += self.cfg.contact_weight;
                 }
             }
-            // object configuration error (eq. 29), and the finger kept in the gap
+            Phase::Insert => {
+                if x.contact_depth > 0.0 {
+                    c += self.cfg.insert_contact_weight;
+                }
+            }
+            // object configuration error (eq. 29), and the finger kept in the gap (a barrier
+            // beyond the free withdrawal)
             Phase::Manipulate => {
                 if self.cfg.manip_withdrawal_weight > 0.0 {
                     let g = self.object.grasp_at(x.object_q);
-                    let along = (0..3)
+                    let out = -(0..3)
                         .map(|i| (r.ee.p[i] - g.p[i]) * g.r[i * 3 + 2])
-                        .sum::<f64>();
-                    if along < 0.0 {
-                        c += self.cfg.manip_withdrawal_weight * along * along;
+                        .sum::<f64>()
+                        - self.cfg.manip_withdrawal_free_m;
+                    if out > 0.0 {
+                        c += self.cfg.manip_withdrawal_weight * out * out;
                     }
                 }
                 let e = (x.object_q - self.object.target).abs();

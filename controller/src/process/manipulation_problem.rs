@@ -120,9 +120,16 @@ where
             .hook_distance(x0.object_q, &x0.robot.ee.p, across);
         let stage = self.cost.stage(x0, &[], 0);
         let q = x0.object_q;
-        if let Some(p) = self
-            .phases
-            .update(t, &x0.robot.ee, &tracked, hooked, q, stage)
+        let object = &self.cost.object;
+        let g = object.grasp_at(q).p;
+        let tip = x0.robot.ee.p;
+        let to_grasp = ((0..3).map(|i| (tip[i] - g[i]).powi(2)).sum::<f64>()).sqrt();
+        let in_gap = object.past_target(q) && to_grasp < self.phases.seated_distance_m();
+        let stays = object.stays_if_released(q);
+        self.phases.target = object.target;
+        if let Some(p) =
+            self.phases
+                .update(t, &x0.robot.ee, &tracked, hooked, q, stage, in_gap, stays)
         {
             tracing::info!(
                 "controller: phase {} at t = {t:.2} s (object at {:.3})",

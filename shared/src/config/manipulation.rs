@@ -89,14 +89,27 @@ pub struct ManipulationConfig {
     /// its target in 2 of 10 runs (44 of 50 runs over the five objects); at 4, 48 of 50.
     pub manip_w_ang: f64,
     /// Manipulation: weight of the squared withdrawal of the tip along the finger (out of the
-    /// gap, towards the bar), on top of the tracking: the object does not care where along
-    /// the finger the bar presses, so without it the samples let the finger slide out until it
-    /// loses the bar. Default 0 (off): at 1000 the door succeeded in 2 of 8 seeds instead of
-    /// 5 of 8 — it held the finger in but pulled less.
+    /// gap, towards the bar) beyond `manip_withdrawal_free_m`, on top of the tracking. The
+    /// reduced model lets the bar slide along the finger without friction, and the object
+    /// does not care where along the finger it presses, so the samples trade the finger's
+    /// depth (a tracking cost of 0.1 at 3 cm) for the object's progress until the bar slips
+    /// off its end: 3.9 contact losses per jittered door run and 3.1 per shelf-door run at 0,
+    /// 0.5 and 0.5 at 3000. Default 3000 (0: off).
     pub manip_withdrawal_weight: f64,
+    /// Withdrawal along the finger the barrier above leaves free (m): the finger slides
+    /// along the bar as the object turns. Default 0.015 (the tip counts as off the bar 3.5 cm
+    /// out of the grasp point).
+    pub manip_withdrawal_free_m: f64,
     /// Contact indicator while reaching (collision avoidance, eq. 26): cost per step in which
     /// the hand touches the object. Default 10.
     pub contact_weight: f64,
+    /// The contact indicator while inserting: the finger slides into a gap 7 cm wide, and
+    /// most samples that move it graze the bar or the panel. Default 3: replaying 17
+    /// insertions that had stalled for over 2.5 s in the simulated world, with the planner
+    /// alone on the reduced model (3 seeds each), 6 of 51 got the tip within 3 cm of the grasp
+    /// in 4 s at 10, 26 at 3, 36 at 1 (which knocked the door over 0.01 rad in 15 of them,
+    /// against 6 at 3).
+    pub insert_contact_weight: f64,
     /// Cost per metre of penetration the object cannot give way to (pushing against a limit
     /// or a rigid part), every phase. Default 100.
     pub blocked_weight: f64,
@@ -104,7 +117,10 @@ pub struct ManipulationConfig {
     pub object_weight: f64,
     /// Linear part of the object error term: with 0 the term is the paper's squared error,
     /// whose pull vanishes near the target; a linear part keeps the samples pulling the last
-    /// few degrees. Default 1.
+    /// few degrees. Default 3: replaying 42 states of the simulated world's doors and flaps
+    /// that hung between 1.40 and 1.52 rad for 3 s or more (2 seeds each, the planner alone on
+    /// the reduced model, 4 s), 11 of 84 reached the target at 1, 63 at 3, 76 at 6; but at 6
+    /// the world's door was flung to its stop or hung at 1.3 in 5 of 20 jittered runs.
     pub object_linear: f64,
     /// Panel in the base's footprint (plus margin): cost weight * (0.05 + depth in m).
     /// Default 100.
@@ -120,8 +136,11 @@ pub struct ManipulationConfig {
     pub joint_limit_quadratic: f64,
     /// The joint-limit cost starts this far inside each arm joint's limits (rad or m), so
     /// that the samples see a limit coming (the elbow folding as a door swings towards the
-    /// robot) and move the base instead. Default 0.15 (at 0.05 the shelf door succeeded in
-    /// 3 of 10 jittered seeds instead of 6).
+    /// robot) and move the base instead. Default 0.08. At 0.05 (session 6, before the contact
+    /// model's fixes) the shelf door succeeded in 3 of 10 jittered seeds instead of 6 at 0.15;
+    /// at 0.15 the dishwasher flap hung at 1.49-1.52 rad with joints 2 and 6 at the band's
+    /// edge in one run of 10, at 0.08 all 10 succeeded and the door's mean time to success
+    /// was 23 s instead of 29.
     pub joint_limit_margin: f64,
     /// Reach without cost (m, eq. 28). Default 0.85.
     pub r_max: f64,
@@ -170,16 +189,18 @@ impl Default for ManipulationConfig {
             reach_w_ang: 10.0,
             manip_w_lin: 100.0,
             manip_w_ang: 4.0,
-            manip_withdrawal_weight: 0.0,
+            manip_withdrawal_weight: 3000.0,
+            manip_withdrawal_free_m: 0.015,
             contact_weight: 10.0,
+            insert_contact_weight: 3.0,
             blocked_weight: 100.0,
             object_weight: 20.0,
-            object_linear: 1.0,
+            object_linear: 3.0,
             base_collision_weight: 100.0,
             wrist_collision_weight: 100.0,
             joint_limit_constant: 10.0,
             joint_limit_quadratic: 100.0,
-            joint_limit_margin: 0.15,
+            joint_limit_margin: 0.08,
             posture_weight: 0.02,
             r_max: 0.85,
             r_min: 0.55,
@@ -206,6 +227,7 @@ impl ManipulationConfig {
             ("manip_w_ang", self.manip_w_ang),
             ("manip_withdrawal_weight", self.manip_withdrawal_weight),
             ("contact_weight", self.contact_weight),
+            ("insert_contact_weight", self.insert_contact_weight),
             ("blocked_weight", self.blocked_weight),
             ("object_weight", self.object_weight),
             ("object_linear", self.object_linear),
@@ -235,6 +257,12 @@ impl ManipulationConfig {
             ("lost_distance_m", self.lost_distance_m, 1e-3, 10.0),
             ("base_margin_m", self.base_margin_m, 0.0, 1.0),
             ("stuck_progress", self.stuck_progress, 0.0, 10.0),
+            (
+                "manip_withdrawal_free_m",
+                self.manip_withdrawal_free_m,
+                0.0,
+                1.0,
+            ),
             ("joint_limit_margin", self.joint_limit_margin, 0.0, 1.0),
         ] {
             check_range(file, &format!("manipulation.{k}"), v, lo, hi)?;
