@@ -17,7 +17,7 @@ pub use geometry::{capsule_capsule, closest_points_segments, Capsule, ContactPoi
 pub use hand::{HandGeometry, MAX_HAND_CAPSULES};
 pub use hand_colliders::{hand_collider_builders, tessellate_box, MESH_QUADS};
 pub use object_model::ObjectModel;
-pub use phase_switch::{PhaseSwitch, StallDetector};
+pub use phase_switch::{PhaseInputs, PhaseSwitch, StallDetector};
 pub use rapier_model::RapierManipulation;
 pub use reduced::{BaseFootprint, ManipulationState, ReducedManipulation};
 pub use task_cost::{ManipulationCost, Phase};

@@ -185,6 +185,12 @@ impl ObjectModel {
         self.motion(q).mul(&self.pre_grasp)
     }
 
+    /// The tip's distance from the grasp point with the object at `q` (m).
+    pub fn grasp_distance(&self, q: f64, tip: &[f64; 3]) -> f64 {
+        let d = sub(*tip, self.grasp_at(q).p);
+        dot(d, d).sqrt()
+    }
+
     /// Whether a finger tip at `tip` hooks the handle with the object at `q`: past the bar's
     /// centreline along the finger (the bar between the tip and the hand), within the bar's
     /// length along it, and within `across` (m) of the grasp point across the gap. A finger

@@ -68,6 +68,30 @@ const STUCK_WINDOWS: f64 = 5.0;
 /// the world's door not moving; a slow last tenth of a radian takes up to 13 s.
 const NO_PROGRESS_S: f64 = 15.0;
 
+/// What the phase machine reads of the measured state, once per planner iteration.
+#[derive(Debug, Clone, Copy)]
+pub struct PhaseInputs<'a> {
+    /// The tip frame.
+    pub tip: &'a Frame,
+    /// The current phase's tracked frame.
+    pub tracked: &'a Frame,
+    /// The tip's distance from the grasp point when it hooks the handle
+    /// ([`super::ObjectModel::hooks`]); `None`: it does not.
+    pub hooked: Option<f64>,
+    /// The object's configuration (rad or m).
+    pub object_q: f64,
+    /// The object's distance from its target (rad or m).
+    pub object_error: f64,
+    /// The stage cost at the measured state.
+    pub stage_cost: f64,
+    /// The object is past its target (beyond the tolerance, away from where it started:
+    /// flung) with the tip in the gap, within twice the grasp tolerance of the grasp point.
+    pub past_target_in_gap: bool,
+    /// The object stays where it is when let go at its configuration (no spring or weight
+    /// torque: a door on a vertical hinge, a drawer; a counterbalanced flap closes).
+    pub stays_if_released: bool,
+}
+
 /// The phase machine.
 #[derive(Debug, Clone)]
 pub struct PhaseSwitch {
@@ -86,8 +110,6 @@ pub struct PhaseSwitch {
     /// The object's smallest distance from its target in this manipulation, and when it
     /// came `stuck_progress` nearer than the one before.
     progress: (f64, f64),
-    /// The object's target configuration (rad or m).
-    pub target: f64,
 }
 
 impl PhaseSwitch {
@@ -114,31 +136,14 @@ impl PhaseSwitch {
             manipulation_start: (0.0, 0.0),
             gave_up_stuck: false,
             progress: (f64::INFINITY, 0.0),
-            target: f64::NAN,
         }
     }
 
-    /// Decides the phase at time `t` from the tip frame, the current phase's tracked frame,
-    /// the tip's distance from the grasp point when it hooks the handle
-    /// ([`super::ObjectModel::hooks`]; `None`: it does not), the object's configuration, the
-    /// stage cost at the measured state, and whether the object is past its target (beyond
-    /// the tolerance, away from where it started: flung) with the tip in the gap, within
-    /// twice the grasp tolerance of the grasp point, and whether the object stays where it is
-    /// when let go at its configuration (no spring or weight torque: a door on a vertical
-    /// hinge, a drawer; a counterbalanced flap closes). Returns the new phase when it changed.
-    #[allow(clippy::too_many_arguments)]
-    pub fn update(
-        &mut self,
-        t: f64,
-        tip: &Frame,
-        tracked: &Frame,
-        hooked: Option<f64>,
-        object_q: f64,
-        stage_cost: f64,
-        past_target_in_gap: bool,
-        stays_if_released: bool,
-    ) -> Option<Phase> {
-        let error = (object_q - self.target).abs();
+    /// Decides the phase at time `t` from the measured state `m`. Returns the new phase when
+    /// it changed.
+    pub fn update(&mut self, t: f64, m: &PhaseInputs) -> Option<Phase> {
+        let (tip, hooked, object_q) = (m.tip, m.hooked, m.object_q);
+        let error = m.object_error;
         if self.phase == Phase::Manipulate && error < self.progress.0 - self.cfg.stuck_progress {
             self.progress = (error, t);
         }
@@ -152,8 +157,8 @@ impl PhaseSwitch {
             }
             .errors(tip)
         };
-        let (dp, da) = err(tracked);
-        let stalled = self.stall.update(t, stage_cost);
+        let (dp, da) = err(m.tracked);
+        let stalled = self.stall.update(t, m.stage_cost);
         let c = &self.cfg;
         let near = |tol: f64, k: f64| dp < k * tol && da < k * c.orientation_tolerance_rad;
         let next = match self.phase {
@@ -166,7 +171,7 @@ impl PhaseSwitch {
             // cannot pull it back, but the finger in the gap can push the panel. Reaching for
             // the grasp instead kept a door at its stop for the rest of a run, its insertion
             // stalling 5 cm short with the wrist at its limit
-            Phase::Approach | Phase::Insert if past_target_in_gap => Some(Phase::Manipulate),
+            Phase::Approach | Phase::Insert if m.past_target_in_gap => Some(Phase::Manipulate),
             Phase::Approach
                 if near(c.approach_tolerance_m, 1.0)
                     || (stalled && near(c.approach_tolerance_m, 2.0)) =>
@@ -188,7 +193,7 @@ impl PhaseSwitch {
             // the object (hooked in name only: pulling would slide it out): reach for it
             // again. Not when a stall comes after the object has moved (a flap held near its
             // target): giving up the hold there lets the object fall back
-            Phase::Manipulate if !hooked && !past_target_in_gap => {
+            Phase::Manipulate if !hooked && !m.past_target_in_gap => {
                 self.contact_losses += 1;
                 self.gave_up_stuck = false;
                 Some(Phase::Approach)
@@ -204,7 +209,7 @@ impl PhaseSwitch {
             }
             // hooked, and the object has not come nearer its target for a long while: let go
             // and grasp anew from the pre-grasp (only where letting go loses nothing)
-            Phase::Manipulate if stays_if_released && t - self.progress.1 >= NO_PROGRESS_S => {
+            Phase::Manipulate if m.stays_if_released && t - self.progress.1 >= NO_PROGRESS_S => {
                 self.contact_losses += 1;
                 self.gave_up_stuck = true;
                 Some(Phase::Approach)
@@ -247,15 +252,39 @@ mod tests {
         }
     }
 
-    /// A switch taken through approach and insert into manipulation with the object at `q`
-    /// (target 1.57), and the pre-grasp and grasp frames it used.
+    /// The measured state with the object's target at 1.57.
+    fn inputs<'a>(
+        tip: &'a Frame,
+        tracked: &'a Frame,
+        hooked: Option<f64>,
+        object_q: f64,
+        stage_cost: f64,
+        past_target_in_gap: bool,
+        stays_if_released: bool,
+    ) -> PhaseInputs<'a> {
+        PhaseInputs {
+            tip,
+            tracked,
+            hooked,
+            object_q,
+            object_error: (object_q - 1.57).abs(),
+            stage_cost,
+            past_target_in_gap,
+            stays_if_released,
+        }
+    }
+
+    /// A switch taken through approach and insert into manipulation with the object at `q`,
+    /// and the pre-grasp and grasp frames it used.
     fn manipulating(q: f64, stays: bool) -> (PhaseSwitch, Frame, Frame) {
         let mut sw = PhaseSwitch::new(&ManipulationConfig::default());
-        sw.target = 1.57;
         let pre = at([1.0, 0.16, 0.0]);
         let grasp = at([1.0, 0.0, 0.0]);
-        sw.update(0.0, &pre, &pre, None, q, 1.0, false, stays);
-        sw.update(0.1, &grasp, &grasp, Some(0.0), q, 1.0, false, stays);
+        sw.update(0.0, &inputs(&pre, &pre, None, q, 1.0, false, stays));
+        sw.update(
+            0.1,
+            &inputs(&grasp, &grasp, Some(0.0), q, 1.0, false, stays),
+        );
         assert_eq!(sw.phase, Phase::Manipulate);
         (sw, pre, grasp)
     }
@@ -270,13 +299,7 @@ mod tests {
         assert_eq!(
             sw.update(
                 0.0,
-                &at([0.5, 0.5, 0.0]),
-                &pre,
-                None,
-                0.0,
-                10.0,
-                false,
-                false
+                &inputs(&at([0.5, 0.5, 0.0]), &pre, None, 0.0, 10.0, false, false)
             ),
             None
         );
@@ -284,20 +307,14 @@ mod tests {
         assert_eq!(
             sw.update(
                 0.1,
-                &at([1.0, 0.17, 0.0]),
-                &pre,
-                None,
-                0.0,
-                1.0,
-                false,
-                false
+                &inputs(&at([1.0, 0.17, 0.0]), &pre, None, 0.0, 1.0, false, false)
             ),
             Some(Phase::Insert)
         );
         // at the grasp: manipulate
         let (at_grasp, near) = (at([1.0, 0.005, 0.0]), at([1.0, 0.05, 0.0]));
         let hooked = |sw: &mut PhaseSwitch, t: f64, tip: &Frame| {
-            sw.update(t, tip, &grasp, Some(0.0), 0.0, 0.1, false, false)
+            sw.update(t, &inputs(tip, &grasp, Some(0.0), 0.0, 0.1, false, false))
         };
         assert_eq!(hooked(&mut sw, 0.2, &at_grasp), Some(Phase::Manipulate));
         // still near while the object moves: stays
@@ -306,13 +323,7 @@ mod tests {
         assert_eq!(
             sw.update(
                 0.4,
-                &at([1.0, 0.3, 0.0]),
-                &grasp,
-                None,
-                0.0,
-                0.1,
-                false,
-                false
+                &inputs(&at([1.0, 0.3, 0.0]), &grasp, None, 0.0, 0.1, false, false)
             ),
             Some(Phase::Approach)
         );
@@ -326,7 +337,7 @@ mod tests {
         let pre = at([1.0, 0.16, 0.0]);
         let grasp = at([1.0, 0.0, 0.0]);
         assert_eq!(
-            sw.update(0.0, &pre, &pre, None, 0.0, 1.0, false, false),
+            sw.update(0.0, &inputs(&pre, &pre, None, 0.0, 1.0, false, false)),
             Some(Phase::Insert)
         );
         // stuck 10 cm short of the grasp with a flat cost: after two windows, back out
@@ -335,7 +346,7 @@ mod tests {
         let mut next = None;
         while next.is_none() && t < 5.0 {
             t += 0.01;
-            next = sw.update(t, &stuck, &grasp, None, 0.0, 3.0, false, false);
+            next = sw.update(t, &inputs(&stuck, &grasp, None, 0.0, 3.0, false, false));
         }
         assert_eq!(next, Some(Phase::Approach));
         assert!(
@@ -345,8 +356,11 @@ mod tests {
         // hooked, the object pulled from 0 to 1.2 and then stuck there (the cost flat) for
         // 10 s: it keeps holding
         let mut sw = PhaseSwitch::new(&cfg);
-        sw.update(0.0, &pre, &pre, None, 0.0, 1.0, false, false);
-        sw.update(0.1, &grasp, &grasp, Some(0.0), 0.0, 1.0, false, false);
+        sw.update(0.0, &inputs(&pre, &pre, None, 0.0, 1.0, false, false));
+        sw.update(
+            0.1,
+            &inputs(&grasp, &grasp, Some(0.0), 0.0, 1.0, false, false),
+        );
         assert_eq!(sw.phase, Phase::Manipulate);
         let resting_on_the_bar = at([1.0, 0.05, 0.0]);
         for i in 0..1000 {
@@ -354,13 +368,15 @@ mod tests {
             assert_eq!(
                 sw.update(
                     t,
-                    &resting_on_the_bar,
-                    &grasp,
-                    Some(0.0),
-                    1.2,
-                    2.0,
-                    false,
-                    false
+                    &inputs(
+                        &resting_on_the_bar,
+                        &grasp,
+                        Some(0.0),
+                        1.2,
+                        2.0,
+                        false,
+                        false
+                    )
                 ),
                 None
             );
@@ -369,34 +385,33 @@ mod tests {
         assert_eq!(
             sw.update(
                 10.2,
-                &resting_on_the_bar,
-                &grasp,
-                None,
-                1.2,
-                2.0,
-                false,
-                false
+                &inputs(&resting_on_the_bar, &grasp, None, 1.2, 2.0, false, false)
             ),
             Some(Phase::Approach)
         );
         assert_eq!(sw.contact_losses, 1);
         // hooked but the object never moves: once the cost stalls, it reaches again
         let mut sw = PhaseSwitch::new(&cfg);
-        sw.update(0.0, &pre, &pre, None, 0.3, 1.0, false, false);
-        sw.update(0.1, &grasp, &grasp, Some(0.0), 0.3, 1.0, false, false);
+        sw.update(0.0, &inputs(&pre, &pre, None, 0.3, 1.0, false, false));
+        sw.update(
+            0.1,
+            &inputs(&grasp, &grasp, Some(0.0), 0.3, 1.0, false, false),
+        );
         let mut t: f64 = 0.1;
         let mut next = None;
         while next.is_none() && t < 10.0 {
             t += 0.01;
             next = sw.update(
                 t,
-                &resting_on_the_bar,
-                &grasp,
-                Some(0.0),
-                0.31,
-                2.0,
-                false,
-                false,
+                &inputs(
+                    &resting_on_the_bar,
+                    &grasp,
+                    Some(0.0),
+                    0.31,
+                    2.0,
+                    false,
+                    false,
+                ),
             );
         }
         assert_eq!(next, Some(Phase::Approach));
@@ -405,7 +420,7 @@ mod tests {
         for i in 1..100 {
             let t = t + i as f64 * 0.01;
             assert_eq!(
-                sw.update(t, &grasp, &pre, Some(0.0), 0.31, 2.0, false, false),
+                sw.update(t, &inputs(&grasp, &pre, Some(0.0), 0.31, 2.0, false, false)),
                 None
             );
         }
@@ -416,17 +431,23 @@ mod tests {
         let (mut sw, pre, grasp) = manipulating(0.0, false);
         // off the bar's end for a moment: lost
         assert_eq!(
-            sw.update(0.2, &grasp, &grasp, None, 1.4, 1.0, false, false),
+            sw.update(0.2, &inputs(&grasp, &grasp, None, 1.4, 1.0, false, false)),
             Some(Phase::Approach)
         );
         // hooking 10 cm from the grasp point is not seated: it keeps reaching
         assert_eq!(
-            sw.update(0.3, &grasp, &pre, Some(0.1), 1.4, 1.0, false, false),
+            sw.update(
+                0.3,
+                &inputs(&grasp, &pre, Some(0.1), 1.4, 1.0, false, false)
+            ),
             None
         );
         // back behind the bar 4 cm from the grasp point (within twice the grasp tolerance)
         assert_eq!(
-            sw.update(0.4, &grasp, &pre, Some(0.04), 1.4, 1.0, false, false),
+            sw.update(
+                0.4,
+                &inputs(&grasp, &pre, Some(0.04), 1.4, 1.0, false, false)
+            ),
             Some(Phase::Manipulate)
         );
         assert_eq!(sw.contact_losses, 1);
@@ -440,25 +461,25 @@ mod tests {
         // it keeps manipulating (pushing the panel back), not counted as a loss
         let short = at([1.0, 0.05, 0.0]);
         assert_eq!(
-            sw.update(0.2, &short, &grasp, None, 1.7, 1.0, true, false),
+            sw.update(0.2, &inputs(&short, &grasp, None, 1.7, 1.0, true, false)),
             None
         );
         assert_eq!(sw.contact_losses, 0);
         // back within the tolerance and not hooking: lost, reach again
         assert_eq!(
-            sw.update(0.3, &short, &grasp, None, 1.6, 1.0, false, false),
+            sw.update(0.3, &inputs(&short, &grasp, None, 1.6, 1.0, false, false)),
             Some(Phase::Approach)
         );
         // reaching (or inserting) with the door flung and the tip in the gap: manipulate
         assert_eq!(
-            sw.update(0.4, &short, &pre, None, 1.7, 1.0, true, false),
+            sw.update(0.4, &inputs(&short, &pre, None, 1.7, 1.0, true, false)),
             Some(Phase::Manipulate)
         );
         let mut sw = PhaseSwitch::new(&cfg);
-        sw.update(0.0, &pre, &pre, None, 1.7, 1.0, false, false);
+        sw.update(0.0, &inputs(&pre, &pre, None, 1.7, 1.0, false, false));
         assert_eq!(sw.phase, Phase::Insert);
         assert_eq!(
-            sw.update(0.1, &short, &grasp, None, 1.7, 1.0, true, false),
+            sw.update(0.1, &inputs(&short, &grasp, None, 1.7, 1.0, true, false)),
             Some(Phase::Manipulate)
         );
     }
@@ -472,7 +493,7 @@ mod tests {
         while next.is_none() && t < 40.0 {
             t += 0.01;
             let q = (0.13 * t).min(1.3);
-            next = sw.update(t, &grasp, &grasp, Some(0.0), q, 1.0, false, true);
+            next = sw.update(t, &inputs(&grasp, &grasp, Some(0.0), q, 1.0, false, true));
         }
         assert_eq!(next, Some(Phase::Approach));
         assert!(
@@ -485,7 +506,7 @@ mod tests {
             let t = 0.1 + i as f64 * 0.01;
             let q = 1.0 + 0.06 * (t / 12.0).floor();
             assert_eq!(
-                sw.update(t, &grasp, &grasp, Some(0.0), q, 1.0, false, true),
+                sw.update(t, &inputs(&grasp, &grasp, Some(0.0), q, 1.0, false, true)),
                 None
             );
         }
@@ -494,7 +515,10 @@ mod tests {
         for i in 0..4000 {
             let t = 0.1 + i as f64 * 0.01;
             assert_eq!(
-                sw.update(t, &grasp, &grasp, Some(0.0), 1.3, 1.0, false, false),
+                sw.update(
+                    t,
+                    &inputs(&grasp, &grasp, Some(0.0), 1.3, 1.0, false, false)
+                ),
                 None
             );
         }

@@ -5,8 +5,8 @@
 use super::{ControllerError, JointMap, Problem};
 use crate::kinematic::{KinematicManipulator, MAX_ARM_DOF};
 use crate::manipulation::{
-    BaseFootprint, HandGeometry, ManipulationCost, ManipulationState, ObjectModel, PhaseSwitch,
-    ReducedManipulation, WristGeometry,
+    BaseFootprint, HandGeometry, ManipulationCost, ManipulationState, ObjectModel, PhaseInputs,
+    PhaseSwitch, ReducedManipulation, WristGeometry,
 };
 use crate::model::{Cost, Dynamics};
 use crate::mppi::Mppi;
@@ -118,19 +118,21 @@ where
             .cost
             .object
             .hook_distance(x0.object_q, &x0.robot.ee.p, across);
-        let stage = self.cost.stage(x0, &[], 0);
         let q = x0.object_q;
         let object = &self.cost.object;
-        let g = object.grasp_at(q).p;
-        let tip = x0.robot.ee.p;
-        let to_grasp = ((0..3).map(|i| (tip[i] - g[i]).powi(2)).sum::<f64>()).sqrt();
-        let in_gap = object.past_target(q) && to_grasp < self.phases.seated_distance_m();
-        let stays = object.stays_if_released(q);
-        self.phases.target = object.target;
-        if let Some(p) =
-            self.phases
-                .update(t, &x0.robot.ee, &tracked, hooked, q, stage, in_gap, stays)
-        {
+        let tip = &x0.robot.ee;
+        let inputs = PhaseInputs {
+            tip,
+            tracked: &tracked,
+            hooked,
+            object_q: q,
+            object_error: (q - object.target).abs(),
+            stage_cost: self.cost.stage(x0, &[], 0),
+            past_target_in_gap: object.past_target(q)
+                && object.grasp_distance(q, &tip.p) < self.phases.seated_distance_m(),
+            stays_if_released: object.stays_if_released(q),
+        };
+        if let Some(p) = self.phases.update(t, &inputs) {
             tracing::info!(
                 "controller: phase {} at t = {t:.2} s (object at {:.3})",
                 p.as_str(),
