@@ -68,6 +68,8 @@ pub fn build(
             "watchdog_steps": b.watchdog_steps,
             "pushes": b.pushes,
             "max_measured_velocity_ratio": b.max_measured_velocity_ratio,
+            "max_measured_velocity_joint": b.max_measured_velocity_joint,
+            "max_measured_velocity_at_s": b.max_measured_velocity_at_s,
             "max_position_limit_violation": b.max_position_limit_violation,
             "stats_available": o.bridge.is_some(),
         },

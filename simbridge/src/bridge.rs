@@ -94,6 +94,12 @@ pub struct BridgeSummary {
     pub watchdog_stops: u64,
     /// Largest |measured joint velocity| / limit over the run.
     pub max_measured_velocity_ratio: f64,
+    /// Joint (0-based, base x y yaw first) of `max_measured_velocity_ratio`.
+    #[serde(default)]
+    pub max_measured_velocity_joint: usize,
+    /// Simulated time (s from the start) of `max_measured_velocity_ratio`.
+    #[serde(default)]
+    pub max_measured_velocity_at_s: f64,
     /// Largest distance beyond a position limit over the run (rad or m; 0 when never).
     pub max_position_limit_violation: f64,
     /// Final object configuration.
@@ -180,12 +186,12 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
         let _ = state_pub.send_copy(state);
         notifier.ready("publishing state");
         notifier.watchdog();
-        track_safety(&world, &state, &mut summary);
         let origin = if clock == ClockMode::Sim {
             clock_start_ns
         } else {
             t_start
         };
+        track_safety(&world, &state, (t_ns - origin) as f64 * 1e-9, &mut summary);
         if limit_ns.is_some_and(|l| t_ns - origin >= l) {
             break;
         }
@@ -385,11 +391,14 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     Ok(summary)
 }
 
-fn track_safety(world: &AnyWorld, s: &RobotState, summary: &mut BridgeSummary) {
+fn track_safety(world: &AnyWorld, s: &RobotState, t_s: f64, summary: &mut BridgeSummary) {
     for (j, lim) in world.chain().limits.iter().enumerate() {
-        summary.max_measured_velocity_ratio = summary
-            .max_measured_velocity_ratio
-            .max(s.qdot[j].abs() / lim.velocity);
+        let ratio = s.qdot[j].abs() / lim.velocity;
+        if ratio > summary.max_measured_velocity_ratio {
+            summary.max_measured_velocity_ratio = ratio;
+            summary.max_measured_velocity_joint = j;
+            summary.max_measured_velocity_at_s = t_s;
+        }
         let beyond = (s.q[j] - lim.upper).max(lim.lower - s.q[j]).max(0.0);
         summary.max_position_limit_violation = summary.max_position_limit_violation.max(beyond);
     }

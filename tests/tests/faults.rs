@@ -24,7 +24,13 @@ fn drawer_with(name: &str, faults: &str) -> serde_json::Value {
         assert!(fault["injected_at_s"].as_f64().is_some(), "{fault}");
     }
     assert!(f(&r, "lowlevel.max_velocity_ratio") <= 1.0);
-    assert!(f(&r, "simbridge.max_measured_velocity_ratio") <= 1.0);
+    let measured = f(&r, "simbridge.max_measured_velocity_ratio");
+    assert!(
+        measured <= 1.0,
+        "measured velocity {measured} x the limit, joint {} at {} s",
+        r["simbridge"]["max_measured_velocity_joint"],
+        r["simbridge"]["max_measured_velocity_at_s"]
+    );
     assert!(f(&r, "simbridge.max_position_limit_violation") <= 1e-6);
     assert_eq!(r["ipc"]["leftover_services"], serde_json::json!([]));
     assert!(out.status.success(), "{stderr}");

@@ -223,6 +223,12 @@ pub struct SimConfig {
     /// Friction coefficient of the hand's colliders. Default 0.01 (the paper's finding:
     /// low friction made the real robot succeed).
     pub hand_friction: f64,
+    /// Reflected rotor inertia of each torque-commanded (arm) joint (kg m^2, MuJoCo's
+    /// `armature`), added to the joint's diagonal of the mass matrix. Default 0.1 each (the
+    /// MuJoCo Menagerie's Panda). Without it the wrist is a 5 g m^2 link that a contact impulse
+    /// spins past its velocity limit in one step (measured 1.0 x the limit of joint 7 when the
+    /// wrist struck a drawer's handle).
+    pub arm_armature: f64,
     /// `"physics"` (rapier3d, default) or `"kinematic"`.
     pub model: SimModel,
     /// Kinematic model only: the base is differential (non-holonomic, paper eq. 34): the
@@ -241,6 +247,7 @@ impl Default for SimConfig {
             lockstep_wait_s: 0.2,
             hold_damping: 20.0,
             hand_friction: 0.01,
+            arm_armature: 0.1,
             model: SimModel::Physics,
             differential_base: false,
             object: ObjectConfig::default(),
@@ -267,6 +274,7 @@ impl SimConfig {
         )?;
         check_range(file, "sim.hold_damping", self.hold_damping, 0.0, 1e4)?;
         check_range(file, "sim.hand_friction", self.hand_friction, 0.0, 10.0)?;
+        check_range(file, "sim.arm_armature", self.arm_armature, 0.0, 10.0)?;
         self.object.validate(file)
     }
 }

@@ -201,6 +201,19 @@ impl RobotSim {
         mb.update_rigid_bodies(&mut world.bodies, true);
     }
 
+    /// Sets the reflected rotor inertia (kg m^2, MuJoCo's armature) of every torque-commanded
+    /// joint; the velocity-commanded ones (the base) keep none.
+    pub fn set_arm_armature(&self, world: &mut PhysicsWorld, armature: f32) {
+        let (mb, _) = world
+            .multibody_joints
+            .get_mut(self.first_joint)
+            .expect("multibody");
+        for j in self.joints.iter().filter(|j| !j.velocity_commanded) {
+            let a = mb.link(j.link_id).expect("link").assembly_id();
+            mb.armature_mut()[a] = armature;
+        }
+    }
+
     /// Sets the viscous damping of the torque-commanded joints: `Some(d)` holds the arm (rapier
     /// integrates multibody damping implicitly, so any `d` is stable, unlike a torque -d qdot
     /// applied explicitly to a light wrist link), `None` restores the model's damping.

@@ -84,6 +84,7 @@ impl SimWorld {
             cfg.sim.hand_friction as f32,
             &cfg.robot.start_q,
         );
+        robot.set_arm_armature(&mut physics, cfg.sim.arm_armature as f32);
         let object = ObjectSim::build(&mut physics, &cfg.sim.object);
         let model_damping = chain
             .joint_names
