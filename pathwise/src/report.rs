@@ -70,6 +70,7 @@ pub fn build(
             "max_measured_velocity_ratio": b.max_measured_velocity_ratio,
             "max_measured_velocity_joint": b.max_measured_velocity_joint,
             "max_measured_velocity_at_s": b.max_measured_velocity_at_s,
+            "link_contact_s": b.link_contact_s,
             "max_position_limit_violation": b.max_position_limit_violation,
             "stats_available": o.bridge.is_some(),
         },

@@ -19,6 +19,7 @@ use pathwise_shared::ipc::{self, IpcError};
 use pathwise_shared::process::{ProcessArgs, ProcessSetup};
 use pathwise_shared::{Command, Disturbance, Header, Plan, RobotState, MAX_DOF};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
@@ -109,6 +110,11 @@ pub struct BridgeSummary {
     pub pushes: u64,
     /// Median physics step time (us).
     pub step_us_p50: f64,
+    /// Seconds each robot link touched each part of the object ("panel", "handle",
+    /// "standoff"); pairs that never touched are left out. Which links besides the hand met
+    /// the object, and where.
+    #[serde(default)]
+    pub link_contact_s: BTreeMap<String, BTreeMap<String, f64>>,
 }
 
 /// Runs the bridge until SIGINT/SIGTERM or `--seconds` of simulated time.
@@ -155,6 +161,10 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     let mut summary = BridgeSummary::default();
     let mut step_us: Vec<f64> = pathwise_shared::rt::prefaulted_vec(1 << 16);
     let mut tracker_present = false;
+    // steps each link with colliders touched the object (sized before the loop)
+    let parts = world.object_parts().len();
+    let mut touching = vec![false; world.contact_links().len() * parts];
+    let mut touching_steps = vec![0u64; touching.len()];
     let mut in_watchdog = false;
     let t_start = monotonic_ns();
     if !(args.clock_start.is_finite() && args.clock_start >= 0.0) {
@@ -357,6 +367,11 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
             step_us.push((monotonic_ns() - t0) as f64 * 1e-3);
         }
         summary.steps += 1;
+        touching.fill(false);
+        world.links_touching_object(&mut touching);
+        for (n, t) in touching_steps.iter_mut().zip(&touching) {
+            *n += u64::from(*t);
+        }
         match clock {
             ClockMode::Sim => t_ns += dt_ns,
             ClockMode::Realtime => {
@@ -372,6 +387,16 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     notifier.stopping();
     summary.sim_seconds = summary.steps as f64 * cfg.sim.dt;
     summary.object_final = state.object_q[0];
+    for (i, n) in touching_steps.iter().enumerate().filter(|(_, n)| **n > 0) {
+        let (link, part) = (i / parts, i % parts);
+        summary
+            .link_contact_s
+            .entry(world.contact_links()[link].clone())
+            .or_default()
+            .entry(world.object_parts()[part].to_string())
+            .and_modify(|s| *s = f64::max(*s, *n as f64 * cfg.sim.dt))
+            .or_insert(*n as f64 * cfg.sim.dt);
+    }
     step_us.sort_by(f64::total_cmp);
     summary.step_us_p50 = step_us.get(step_us.len() / 2).copied().unwrap_or(0.0);
     if let Some(p) = &args.process.stats {

@@ -44,6 +44,10 @@ fn the_drawer_is_pulled_open_by_its_handle() {
     // reached, slid in, then pulled
     let p = phases(&r);
     assert_eq!(&p[..3], ["approach", "insert", "manipulate"], "{p:?}");
+    // by its handle, in the world: the hand touched the bar (1.6 s of the 6 s pull in one
+    // run; between touches the drawer slides on with the hand a few mm behind the bar)
+    let touched = &r["simbridge"]["link_contact_s"];
+    assert!(f(touched, "panda_hand.handle") >= 0.2, "{touched}");
 }
 
 /// `sim door --object NAME --seed S` succeeded: the object within its tolerance of the target

@@ -40,6 +40,7 @@ impl Clone for RapierManipulation {
             object: ObjectSim {
                 config: self.object.config.clone(),
                 colliders: self.object.colliders.clone(),
+                collider_parts: self.object.collider_parts.clone(),
                 ..self.object
             },
             hand: self.hand,

@@ -54,6 +54,27 @@ impl AnyWorld {
             w.push_hand(force, steps);
         }
     }
+    /// The robot's links that have colliders (none in the kinematic world).
+    pub fn contact_links(&self) -> &[String] {
+        match self {
+            Self::Physics(w) => &w.robot.contact_links,
+            Self::Kinematic(_) => &[],
+        }
+    }
+    /// The object's parts that have colliders (none in the kinematic world).
+    pub fn object_parts(&self) -> &[&'static str] {
+        match self {
+            Self::Physics(w) => &w.object.collider_parts,
+            Self::Kinematic(_) => &[],
+        }
+    }
+    /// Marks which links of [`Self::contact_links`] touch which parts of
+    /// [`Self::object_parts`] (see [`SimWorld::links_touching_object`]).
+    pub fn links_touching_object(&self, touching: &mut [bool]) {
+        if let Self::Physics(w) = self {
+            w.links_touching_object(touching);
+        }
+    }
     /// The measured state.
     pub fn read_state(&self, s: &mut RobotState) {
         match self {

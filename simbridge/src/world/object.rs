@@ -12,8 +12,10 @@ pub struct ObjectSim {
     pub panel: RigidBodyHandle,
     /// The joint.
     pub joint: MultibodyJointHandle,
-    /// Panel and handle colliders.
+    /// Panel and handle colliders (and the handle's standoffs, when it has them).
     pub colliders: Vec<ColliderHandle>,
+    /// What each of `colliders` is: "panel", "handle" or "standoff".
+    pub collider_parts: Vec<&'static str>,
     /// The handle's collider.
     pub handle: ColliderHandle,
 }
@@ -109,11 +111,14 @@ impl ObjectSim {
         for d in mb.damping_mut().iter_mut() {
             *d = cfg.damping as f32;
         }
+        let mut collider_parts = vec!["panel", "handle"];
+        collider_parts.resize(colliders.len(), "standoff");
         Self {
             config: cfg.clone(),
             panel,
             joint: jh,
             colliders,
+            collider_parts,
             handle,
         }
     }

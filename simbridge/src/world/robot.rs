@@ -42,6 +42,10 @@ pub struct RobotSim {
     pub hand_colliders: Vec<ColliderHandle>,
     /// Every robot collider.
     pub colliders: Vec<ColliderHandle>,
+    /// The link each of `colliders` belongs to, by index into `contact_links`.
+    pub collider_link: Vec<usize>,
+    /// The links that have colliders, in chain order.
+    pub contact_links: Vec<String>,
 }
 
 impl RobotSim {
@@ -65,6 +69,8 @@ impl RobotSim {
         let mut first_joint = None;
         let mut hand_colliders = Vec::new();
         let mut colliders = Vec::new();
+        let mut collider_link = Vec::new();
+        let mut contact_links: Vec<String> = Vec::new();
         let mut below_hand = false;
         for (e, link_pose) in chain.elements.iter().zip(&poses) {
             let spec = desc.link(&e.child).expect("chain links exist");
@@ -101,6 +107,10 @@ impl RobotSim {
                 }
                 let h = world.insert_collider(c, Some(body));
                 colliders.push(h);
+                if contact_links.last() != Some(&e.child) {
+                    contact_links.push(e.child.clone());
+                }
+                collider_link.push(contact_links.len() - 1);
                 if below_hand {
                     hand_colliders.push(h);
                 }
@@ -156,6 +166,8 @@ impl RobotSim {
             joints,
             hand_colliders,
             colliders,
+            collider_link,
+            contact_links,
         };
         robot.finish(world, desc, chain, q0);
         robot

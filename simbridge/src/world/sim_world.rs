@@ -206,6 +206,30 @@ impl SimWorld {
         })
     }
 
+    /// Marks in `touching` every robot link touching each part of the object:
+    /// entry `link * parts + part`, `link` indexing [`RobotSim::contact_links`] and `part`
+    /// [`ObjectSim::collider_parts`] (`parts` its length).
+    pub fn links_touching_object(&self, touching: &mut [bool]) {
+        let parts = self.object.colliders.len();
+        for (c, link) in self.robot.colliders.iter().zip(&self.robot.collider_link) {
+            for (part, o) in self.object.colliders.iter().enumerate() {
+                // touching: a contact point at or inside the surface, or pressed on in the last
+                // step (an active contact may be a speculative one, up to the prediction
+                // distance away)
+                let touches = self.physics.contact_pair(*c, *o).is_some_and(|p| {
+                    p.manifolds().iter().any(|m| {
+                        m.points
+                            .iter()
+                            .any(|pt| pt.dist <= 0.0 || pt.data.impulse > 0.0)
+                    })
+                });
+                if let (true, Some(t)) = (touches, touching.get_mut(link * parts + part)) {
+                    *t = true;
+                }
+            }
+        }
+    }
+
     /// Writes the measured state (everything but the header and wall time) into `s`.
     pub fn read_state(&self, s: &mut RobotState) {
         s.n_dof = self.dof as u32;
