@@ -388,14 +388,18 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     summary.sim_seconds = summary.steps as f64 * cfg.sim.dt;
     summary.object_final = state.object_q[0];
     for (i, n) in touching_steps.iter().enumerate().filter(|(_, n)| **n > 0) {
-        let (link, part) = (i / parts, i % parts);
-        summary
+        let (link, part) = (
+            &world.contact_links()[i / parts],
+            world.object_parts()[i % parts],
+        );
+        // the two standoffs share a name: the longer of the two
+        let seconds = summary
             .link_contact_s
-            .entry(world.contact_links()[link].clone())
+            .entry(link.clone())
             .or_default()
-            .entry(world.object_parts()[part].to_string())
-            .and_modify(|s| *s = f64::max(*s, *n as f64 * cfg.sim.dt))
-            .or_insert(*n as f64 * cfg.sim.dt);
+            .entry(part.to_string())
+            .or_insert(0.0);
+        *seconds = seconds.max(*n as f64 * cfg.sim.dt);
     }
     step_us.sort_by(f64::total_cmp);
     summary.step_us_p50 = step_us.get(step_us.len() / 2).copied().unwrap_or(0.0);

@@ -208,7 +208,7 @@ impl SimWorld {
 
     /// Marks in `touching` every robot link touching each part of the object:
     /// entry `link * parts + part`, `link` indexing [`RobotSim::contact_links`] and `part`
-    /// [`ObjectSim::collider_parts`] (`parts` its length).
+    /// [`ObjectSim::collider_parts`] (`parts` its length); `touching` holds every pair.
     pub fn links_touching_object(&self, touching: &mut [bool]) {
         let parts = self.object.colliders.len();
         for (c, link) in self.robot.colliders.iter().zip(&self.robot.collider_link) {
@@ -223,8 +223,8 @@ impl SimWorld {
                             .any(|pt| pt.dist <= 0.0 || pt.data.impulse > 0.0)
                     })
                 });
-                if let (true, Some(t)) = (touches, touching.get_mut(link * parts + part)) {
-                    *t = true;
+                if touches {
+                    touching[link * parts + part] = true;
                 }
             }
         }
