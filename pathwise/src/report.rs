@@ -67,6 +67,7 @@ pub fn build(
             "watchdog_stops": b.watchdog_stops,
             "watchdog_steps": b.watchdog_steps,
             "pushes": b.pushes,
+            "planner_missed_periods": b.planner_missed_periods,
             "max_measured_velocity_ratio": b.max_measured_velocity_ratio,
             "max_measured_velocity_joint": b.max_measured_velocity_joint,
             "max_measured_velocity_at_s": b.max_measured_velocity_at_s,

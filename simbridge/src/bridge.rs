@@ -108,6 +108,10 @@ pub struct BridgeSummary {
     /// Disturbances applied.
     #[serde(default)]
     pub pushes: u64,
+    /// Planning periods the lock-step clock gave up waiting for the planner's plan (2 s each)
+    /// and ran on without it.
+    #[serde(default)]
+    pub planner_missed_periods: u64,
     /// Median physics step time (us).
     pub step_us_p50: f64,
     /// Seconds each robot link touched each part of the object ("panel", "handle",
@@ -314,7 +318,11 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
                     std::thread::sleep(Duration::from_micros(50));
                     continue;
                 };
-                if t_ns + dt_ns <= due {
+                // run on until a state at or past the due time is out (the planner plans on
+                // the first such state): a period that is not a multiple of the step would
+                // otherwise hold the clock one step short of it, each period then waiting
+                // out PLANNER_WAIT_NS (sim_rate_hz = 400 at dt 1 ms: 1.4 s simulated in 600 s)
+                if t_ns < due {
                     break;
                 }
                 if !planner_present || monotonic_ns() > deadline {
@@ -322,6 +330,7 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
                         tracing::warn!(
                             "simbridge: planner missed its period; clock runs on without it"
                         );
+                        summary.planner_missed_periods += 1;
                     }
                     planner_present = false;
                     break;

@@ -65,8 +65,26 @@ const STUCK_WINDOWS: f64 = 5.0;
 /// Seconds a hooked manipulation of an object that stays where it is released may go without
 /// bringing the object `stuck_progress` nearer its target before it lets go and grasps anew.
 /// Shelf doors hooked at 1.3 rad sat there for 40 s, the planner's model pulling them open and
-/// the world's door not moving; a slow last tenth of a radian takes up to 13 s.
+/// the world's door not moving; a slow pull there may still be on its way (a door let go at
+/// 1.27 rad after 8 s swung back to 0.94 as the hand left the gap).
 const NO_PROGRESS_S: f64 = 15.0;
+
+/// [`NO_PROGRESS_S`] for an object within three tolerances of its target. Jittered door runs
+/// hung at 1.43-1.48 rad with the hand 0.8-1 rad off the grasp frame's orientation and joint 5
+/// in its limit band; a fresh grasp, the base moved, finished them within 2 s. At 15 s such a
+/// hang took 25-30 s of the 60 s a run has (3 of 8 runs).
+const NO_PROGRESS_NEAR_TARGET_S: f64 = 8.0;
+
+/// Seconds of a re-grip: manipulation tracks the grasp frame under the reaching weights (the
+/// orientation 10 instead of 4), the object term still holding the object, so that a hand that
+/// has turned off the grasp frame into a joint's limit band turns back and the base moves.
+const REGRIP_S: f64 = 3.0;
+
+/// Distance from the grasp point (m) within which an approach that has stalled for
+/// [`STUCK_WINDOWS`] goes on to insert from where it is: the pre-grasp may be out of reach
+/// beside a nearly open door (a door let go at 1.45 rad had its tip 4-8 cm from the grasp
+/// and 17 cm from the pre-grasp for the last 20 s of its run).
+const DETOUR_TO_GRASP_M: f64 = 0.2;
 
 /// What the phase machine reads of the measured state, once per planner iteration.
 #[derive(Debug, Clone, Copy)]
@@ -78,10 +96,14 @@ pub struct PhaseInputs<'a> {
     /// The tip's distance from the grasp point when it hooks the handle
     /// ([`super::ObjectModel::hooks`]); `None`: it does not.
     pub hooked: Option<f64>,
+    /// The tip's distance from the grasp point (m).
+    pub grasp_distance: f64,
     /// The object's configuration (rad or m).
     pub object_q: f64,
     /// The object's distance from its target (rad or m).
     pub object_error: f64,
+    /// The object is within three success tolerances of its target.
+    pub near_target: bool,
     /// The stage cost at the measured state.
     pub stage_cost: f64,
     /// The object is past its target (beyond the tolerance, away from where it started:
@@ -110,6 +132,12 @@ pub struct PhaseSwitch {
     /// The object's smallest distance from its target in this manipulation, and when it
     /// came `stuck_progress` nearer than the one before.
     progress: (f64, f64),
+    /// When the current phase began.
+    phase_start: f64,
+    /// The current re-grip ends at this time.
+    regrip_until: f64,
+    /// Re-grips so far.
+    pub regrips: u32,
 }
 
 impl PhaseSwitch {
@@ -136,7 +164,15 @@ impl PhaseSwitch {
             manipulation_start: (0.0, 0.0),
             gave_up_stuck: false,
             progress: (f64::INFINITY, 0.0),
+            phase_start: 0.0,
+            regrip_until: f64::NEG_INFINITY,
+            regrips: 0,
         }
+    }
+
+    /// Whether manipulation at time `t` is re-gripping (tracks under the reaching weights).
+    pub fn regripping(&self, t: f64) -> bool {
+        self.phase == Phase::Manipulate && t < self.regrip_until
     }
 
     /// Decides the phase at time `t` from the measured state `m`. Returns the new phase when
@@ -178,6 +214,15 @@ impl PhaseSwitch {
             {
                 Some(Phase::Insert)
             }
+            // stalled for long short of a pre-grasp it cannot reach, near the grasp: insert
+            // from here
+            Phase::Approach
+                if stalled
+                    && t - self.phase_start >= STUCK_WINDOWS * c.stall_window_s
+                    && m.grasp_distance < DETOUR_TO_GRASP_M =>
+            {
+                Some(Phase::Insert)
+            }
             // near the grasp and past the bar: a finger short of the bar would count as lost
             // at once
             Phase::Insert
@@ -207,12 +252,31 @@ impl PhaseSwitch {
                 self.gave_up_stuck = true;
                 Some(Phase::Approach)
             }
-            // hooked, and the object has not come nearer its target for a long while: let go
-            // and grasp anew from the pre-grasp (only where letting go loses nothing)
-            Phase::Manipulate if m.stays_if_released && t - self.progress.1 >= NO_PROGRESS_S => {
-                self.contact_losses += 1;
-                self.gave_up_stuck = true;
-                Some(Phase::Approach)
+            // hooked, and the object has not come nearer its target for a long while (only
+            // where loosening the hold loses nothing). The hand turned off the grasp frame:
+            // re-grip where it is, the object held (below). Backing out to the pre-grasp, or
+            // inserting anew without the object term, dragged a door at 1.45 rad back to
+            // 1.11-1.20 as the hand turned in the gap. Seated as the grasp wants it already:
+            // something else holds the object; back out and come again
+            Phase::Manipulate
+                if m.stays_if_released
+                    && t - self.progress.1
+                        >= if m.near_target {
+                            NO_PROGRESS_NEAR_TARGET_S
+                        } else {
+                            NO_PROGRESS_S
+                        } =>
+            {
+                if near(c.grasp_tolerance_m, 1.0) {
+                    self.contact_losses += 1;
+                    self.gave_up_stuck = true;
+                    Some(Phase::Approach)
+                } else {
+                    self.regrips += 1;
+                    self.regrip_until = t + REGRIP_S;
+                    self.progress.1 = t;
+                    None
+                }
             }
             _ => None,
         };
@@ -222,6 +286,7 @@ impl PhaseSwitch {
                 self.progress = (error, t);
             }
             self.phase = p;
+            self.phase_start = t;
             self.changes += 1;
             self.stall.reset();
         }
@@ -266,8 +331,10 @@ mod tests {
             tip,
             tracked,
             hooked,
+            grasp_distance: f64::INFINITY,
             object_q,
             object_error: (object_q - 1.57).abs(),
+            near_target: (object_q - 1.57).abs() < 0.15,
             stage_cost,
             past_target_in_gap,
             stays_if_released,
@@ -485,7 +552,7 @@ mod tests {
     }
 
     #[test]
-    fn a_hooked_door_that_stops_coming_nearer_its_target_is_grasped_anew() {
+    fn a_hooked_door_that_stops_coming_nearer_its_target_is_gripped_anew() {
         // pulled to 1.3 in 10 s, then held there: let go 15 s after the last progress
         let (mut sw, _, grasp) = manipulating(0.0, true);
         let mut t: f64 = 0.1;
@@ -495,11 +562,36 @@ mod tests {
             let q = (0.13 * t).min(1.3);
             next = sw.update(t, &inputs(&grasp, &grasp, Some(0.0), q, 1.0, false, true));
         }
-        assert_eq!(next, Some(Phase::Approach));
+        assert_eq!(
+            next,
+            Some(Phase::Approach),
+            "seated at the grasp: backs out"
+        );
         assert!(
             (t - 25.0).abs() < 0.5,
             "15 s after reaching 1.3 at 10 s: {t}"
         );
+        // held within three tolerances of the target (at 1.45) with the hand turned 0.9 rad
+        // off the grasp frame: re-grips where it is after 8 s, still manipulating
+        let (mut sw, _, grasp) = manipulating(0.0, true);
+        let (sin, cos) = 0.9f64.sin_cos();
+        let turned = Frame {
+            r: [cos, -sin, 0.0, sin, cos, 0.0, 0.0, 0.0, 1.0],
+            ..grasp
+        };
+        let mut t: f64 = 0.1;
+        while sw.regrips == 0 && t < 40.0 {
+            t += 0.01;
+            let q = (0.145 * t).min(1.45);
+            let next = sw.update(t, &inputs(&turned, &grasp, Some(0.0), q, 1.0, false, true));
+            assert_eq!(next, None, "turned off the grasp: keeps the hold");
+        }
+        assert!(
+            (t - 18.0).abs() < 1.0,
+            "8 s after reaching 1.45 at 10 s: {t}"
+        );
+        assert!(sw.regripping(t) && sw.regripping(t + REGRIP_S - 0.1));
+        assert!(!sw.regripping(t + REGRIP_S + 0.1), "for {REGRIP_S} s");
         // a slow pull that keeps coming nearer (0.06 rad every 12 s) is never given up
         let (mut sw, _, grasp) = manipulating(0.0, true);
         for i in 0..6000 {
@@ -522,5 +614,35 @@ mod tests {
                 None
             );
         }
+    }
+
+    #[test]
+    fn an_approach_stalled_short_of_an_unreachable_pre_grasp_inserts_from_near_the_grasp() {
+        let cfg = ManipulationConfig::default();
+        let pre = at([1.0, 0.16, 0.0]);
+        // 12 cm short of the pre-grasp, beyond twice its tolerance
+        let stuck_tip = at([1.0, 0.04, 0.0]);
+        let first_change = |grasp_distance: f64| {
+            let mut sw = PhaseSwitch::new(&cfg);
+            (0..1000).find_map(|i| {
+                let t = i as f64 * 0.01;
+                let m = PhaseInputs {
+                    grasp_distance,
+                    ..inputs(&stuck_tip, &pre, None, 1.45, 5.0, false, true)
+                };
+                sw.update(t, &m).map(|p| (t, p))
+            })
+        };
+        let (t, phase) = first_change(0.04).expect("inserts");
+        assert_eq!(phase, Phase::Insert);
+        assert!(
+            t >= STUCK_WINDOWS * cfg.stall_window_s,
+            "only once stalled for long, not at {t} s"
+        );
+        assert_eq!(
+            first_change(0.5),
+            None,
+            "far from the grasp it keeps approaching"
+        );
     }
 }

@@ -48,6 +48,9 @@ impl Phase {
 pub struct ManipulationCost {
     /// Current phase.
     pub phase: Phase,
+    /// Manipulation re-grips: it tracks under the reaching weights
+    /// ([`super::PhaseSwitch::regripping`]).
+    pub regrip: bool,
     /// The object (grasp frames, target).
     pub object: ObjectModel,
     cfg: ManipulationConfig,
@@ -87,6 +90,7 @@ impl ManipulationCost {
         }
         Self {
             phase: Phase::Approach,
+            regrip: false,
             object,
             joint_limits: JointLimitCost {
                 constant: cfg.joint_limit_constant,
@@ -119,6 +123,7 @@ impl ManipulationCost {
     pub fn tracking(&self, q: f64) -> Se3Tracking {
         let (w_lin, w_ang) = match self.phase {
             Phase::Approach | Phase::Insert => (self.cfg.reach_w_lin, self.cfg.reach_w_ang),
+            Phase::Manipulate if self.regrip => (self.cfg.reach_w_lin, self.cfg.reach_w_ang),
             Phase::Manipulate => (self.cfg.manip_w_lin, self.cfg.manip_w_ang),
         };
         Se3Tracking {

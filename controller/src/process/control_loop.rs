@@ -148,7 +148,12 @@ pub fn control_loop<P: Problem>(
         plan.t0_ns = state.header.stamp_ns;
         // on the simulated clock the bridge holds the clock here until the next plan is out
         plan.next_plan_ns = match clock {
-            ClockMode::Sim => state.header.stamp_ns + slowdown * period_ns,
+            // on a grid of periods: with a period that is not a multiple of the bridge's step
+            // the state comes a little past the due time, and the rate still averages out
+            ClockMode::Sim => {
+                let stamp = state.header.stamp_ns;
+                stamp - stamp.rem_euclid(period_ns) + slowdown * period_ns
+            }
             ClockMode::Realtime => 0,
         };
         if corrupt.swap(false, Ordering::Relaxed) {

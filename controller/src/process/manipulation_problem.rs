@@ -125,8 +125,10 @@ where
             tip,
             tracked: &tracked,
             hooked,
+            grasp_distance: object.grasp_distance(q, &tip.p),
             object_q: q,
             object_error: (q - object.target).abs(),
+            near_target: (q - object.target).abs() < 3.0 * object.tolerance,
             stage_cost: self.cost.stage(x0, &[], 0),
             past_target_in_gap: object.past_target(q)
                 && object.grasp_distance(q, &tip.p) < self.phases.seated_distance_m(),
@@ -140,6 +142,14 @@ where
             );
             self.cost.phase = p;
         }
+        let regrip = self.phases.regripping(t);
+        if regrip && !self.cost.regrip {
+            tracing::info!(
+                "controller: re-grip at t = {t:.2} s (object at {:.3})",
+                x0.object_q
+            );
+        }
+        self.cost.regrip = regrip;
         self.tracking_error = self.cost.tracking(x0.object_q).errors(&x0.robot.ee).0;
         false
     }

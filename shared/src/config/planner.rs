@@ -187,9 +187,11 @@ pub struct KinematicConfig {
     /// The end effector. Default `"hand_tip"`.
     pub tip_link: String,
     /// Simulated-clock planning rate (Hz of simulated time): the bridge holds the clock until
-    /// the plan of each period is out, so runs do not depend on machine load. Default 200 (the
-    /// door with a jittered start: 10 of 10 seeds at 200 Hz, 4 of 10 at 100 Hz; the reaching
-    /// task's `config/kinematic.toml` sets 100).
+    /// the plan of each period is out, so runs do not depend on machine load. Default 400
+    /// (the door with a jittered start: 10 of 10 seeds at 200 Hz, 4 of 10 at 100 Hz; eight
+    /// jittered door runs at 500 Hz took 21.9 s on average to succeed, 35.3 s at 200 Hz; the
+    /// reaching task's `config/kinematic.toml` sets 100). A period that is not a multiple of
+    /// `sim.dt` is kept on average.
     pub sim_rate_hz: f64,
 }
 
@@ -199,7 +201,7 @@ impl Default for KinematicConfig {
             base_link: "base_link".into(),
             arm_root: "panda_link0".into(),
             tip_link: "hand_tip".into(),
-            sim_rate_hz: 200.0,
+            sim_rate_hz: 400.0,
         }
     }
 }
