@@ -78,10 +78,14 @@ fn a_frozen_planner_stops_the_robot_and_the_drawer_opens_once_it_continues() {
 fn a_ten_times_slower_planner_runs_on_older_plans_and_the_drawer_still_opens() {
     let r = drawer_with("slow-planner", "slow-controller@3s,normal-controller@6s");
     assert_eq!(restarts(&r, "controller"), 0.0);
-    // one plan per 10 periods (5 ms of simulated time normally): the tracker ran plans up to
-    // 50 ms old, well inside their age limit (0.5 s), so it never had to stop
+    // one plan per 10 periods (2.5 ms of simulated time normally, at 400 Hz): the tracker ran
+    // plans up to ten periods old, well inside their age limit (0.5 s), so it never had to stop
+    let period_ms = 1e3 / f(&r, "planner.sim_rate_hz");
     let age = f(&r, "lowlevel.plan_age_ms.max");
-    assert!((45.0..=60.0).contains(&age), "{age} ms");
+    assert!(
+        (9.0 * period_ms..=12.0 * period_ms).contains(&age),
+        "{age} ms at a {period_ms} ms planning period"
+    );
     assert_eq!(f(&r, "lowlevel.safe_stops"), 0.0);
 }
 

@@ -63,7 +63,8 @@ impl StallDetector {
 const STUCK_WINDOWS: f64 = 5.0;
 
 /// Seconds a hooked manipulation of an object that stays where it is released may go without
-/// bringing the object `stuck_progress` nearer its target before it lets go and grasps anew.
+/// bringing the object `stuck_progress` nearer its target before it re-grips in place (or,
+/// seated at the grasp already, lets go and grasps anew).
 /// Shelf doors hooked at 1.3 rad sat there for 40 s, the planner's model pulling them open and
 /// the world's door not moving; a slow pull there may still be on its way (a door let go at
 /// 1.27 rad after 8 s swung back to 0.94 as the hand left the gap).
@@ -71,13 +72,16 @@ const NO_PROGRESS_S: f64 = 15.0;
 
 /// [`NO_PROGRESS_S`] for an object within three tolerances of its target. Jittered door runs
 /// hung at 1.43-1.48 rad with the hand 0.8-1 rad off the grasp frame's orientation and joint 5
-/// in its limit band; a fresh grasp, the base moved, finished them within 2 s. At 15 s such a
-/// hang took 25-30 s of the 60 s a run has (3 of 8 runs).
+/// in its limit band; a fresh grasp, the base moved, finished some within 2 s, but at 15 s
+/// such a hang took 25-30 s of the 60 s a run has (3 of 8 runs), and letting go dragged others
+/// back 0.3 rad (hence the re-grip).
 const NO_PROGRESS_NEAR_TARGET_S: f64 = 8.0;
 
 /// Seconds of a re-grip: manipulation tracks the grasp frame under the reaching weights (the
-/// orientation 10 instead of 4), the object term still holding the object, so that a hand that
-/// has turned off the grasp frame into a joint's limit band turns back and the base moves.
+/// orientation 10 instead of 4), the object term still holding the object, meant to turn a
+/// hand that has turned off the grasp frame into a joint's limit band back. Measured, it does
+/// little of that (one door run: 0.88 rad off before, 0.78-0.84 after, the door then pulled
+/// from 1.47 to the target in 8 s); what it saves is the hold.
 const REGRIP_S: f64 = 3.0;
 
 /// Distance from the grasp point (m) within which an approach that has stalled for
