@@ -252,6 +252,39 @@ fn withdrawing_the_finger_out_of_the_gap_costs_only_beyond_the_free_length() {
 }
 
 #[test]
+fn stretching_the_arm_past_its_comfortable_reach_costs_only_while_manipulating() {
+    let (cfg, m, q) = setup("door");
+    let mut on = cfg.manipulation.clone();
+    on.reach_comfort_weight = 300.0;
+    let mut off = on.clone();
+    off.reach_comfort_weight = 0.0;
+    let at_handle = start(&m, &q, 0.3);
+    let mount = at_handle.robot.mount;
+    // the tip `r` from the mount, along the line from the mount to where it is now
+    let at = |r: f64| {
+        let mut s = at_handle;
+        let d: Vec<f64> = (0..3).map(|i| s.robot.ee.p[i] - mount[i]).collect();
+        let n = d.iter().map(|v| v * v).sum::<f64>().sqrt();
+        for i in 0..3 {
+            s.robot.ee.p[i] = mount[i] + r * d[i] / n;
+        }
+        s
+    };
+    let extra = |phase: Phase, r: f64| {
+        phase_cost(&on, &cfg, &m, phase).stage(&at(r), &[], 0)
+            - phase_cost(&off, &cfg, &m, phase).stage(&at(r), &[], 0)
+    };
+    let comfort = on.reach_comfort_m;
+    assert!(extra(Phase::Manipulate, comfort - 0.05).abs() < 1e-9);
+    let want = 300.0 * 0.1 * 0.1;
+    let got = extra(Phase::Manipulate, comfort + 0.1);
+    assert!((got - want).abs() < 1e-6, "{got} vs {want}");
+    for phase in [Phase::Approach, Phase::Insert] {
+        assert!(extra(phase, comfort + 0.1).abs() < 1e-9, "{phase:?}");
+    }
+}
+
+#[test]
 fn the_hook_may_point_either_way_along_the_bar() {
     let (cfg, m, _) = setup("door");
     let cost = phase_cost(&cfg.manipulation, &cfg, &m, Phase::Insert);

@@ -258,10 +258,10 @@ impl PhaseSwitch {
             }
             // hooked, and the object has not come nearer its target for a long while (only
             // where loosening the hold loses nothing). The hand turned off the grasp frame:
-            // re-grip where it is, the object held (below). Backing out to the pre-grasp, or
-            // inserting anew without the object term, dragged a door at 1.45 rad back to
-            // 1.11-1.20 as the hand turned in the gap. Seated as the grasp wants it already:
-            // something else holds the object; back out and come again
+            // re-grip where it is, the object term kept (the `else` arm). Backing out to the
+            // pre-grasp, or inserting anew without the object term, dragged a door at 1.45 rad
+            // back to 1.11-1.20 as the hand turned in the gap. Seated as the grasp wants it
+            // already: something else holds the object; back out and come again
             Phase::Manipulate
                 if m.stays_if_released
                     && t - self.progress.1

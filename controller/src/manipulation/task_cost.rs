@@ -189,13 +189,21 @@ impl ManipulationCost {
         self.cfg.posture_weight * d
     }
 
-    /// The reach term's lower bound: the tip closer than `r_min` to the arm's mount.
+    /// Reach beyond the comfortable one while manipulating, the tip `r` from the arm's
+    /// mount: quadratic, no constant.
     #[inline]
-    fn too_close(&self, mount: &[f64; 3], ee: &Frame) -> f64 {
-        let r = ((ee.p[0] - mount[0]).powi(2)
-            + (ee.p[1] - mount[1]).powi(2)
-            + (ee.p[2] - mount[2]).powi(2))
-        .sqrt();
+    fn stretched(&self, r: f64) -> f64 {
+        let over = r - self.cfg.reach_comfort_m;
+        if over > 0.0 {
+            self.cfg.reach_comfort_weight * over * over
+        } else {
+            0.0
+        }
+    }
+
+    /// The reach term's lower bound: the tip `r` from the arm's mount, closer than `r_min`.
+    #[inline]
+    fn too_close(&self, r: f64) -> f64 {
         if r < self.cfg.r_min {
             self.cfg.reach_constant + self.cfg.reach_quadratic * (self.cfg.r_min - r).powi(2)
         } else {
@@ -204,17 +212,25 @@ impl ManipulationCost {
     }
 }
 
+/// The tip's distance from the arm's mount (m).
+#[inline]
+fn reach_of(mount: &[f64; 3], ee: &Frame) -> f64 {
+    ((ee.p[0] - mount[0]).powi(2) + (ee.p[1] - mount[1]).powi(2) + (ee.p[2] - mount[2]).powi(2))
+        .sqrt()
+}
+
 impl Cost<ManipulationState> for ManipulationCost {
     #[inline]
     fn stage(&self, x: &ManipulationState, _u: &[f64], _i: usize) -> f64 {
         let n = self.n;
         let r = &x.robot;
+        let reach = reach_of(&r.mount, &r.ee);
         let mut c = self.tracking_cost(x.object_q, &r.ee)
             + self
                 .joint_limits
                 .cost(&r.q[..n], &self.lower[..n], &self.upper[..n])
             + self.reach.cost(&r.mount, &r.ee)
-            + self.too_close(&r.mount, &r.ee)
+            + self.too_close(reach)
             + self.posture(&r.q[..n])
             + self.cfg.blocked_weight * x.blocked;
         if x.wrist_collision > 0.0 {
@@ -249,6 +265,7 @@ impl Cost<ManipulationState> for ManipulationCost {
                         c += self.cfg.manip_withdrawal_weight * out * out;
                     }
                 }
+                c += self.stretched(reach);
                 let e = (x.object_q - self.object.target).abs();
                 c += self.cfg.object_weight * e * (e + self.cfg.object_linear);
             }

@@ -136,14 +136,31 @@ pub struct ManipulationConfig {
     pub joint_limit_quadratic: f64,
     /// The joint-limit cost starts this far inside each arm joint's limits (rad or m), so
     /// that the samples see a limit coming (the elbow folding as a door swings towards the
-    /// robot) and move the base instead. Default 0.08. At 0.05 (session 6, before the contact
+    /// robot) and move the base instead. Default 0.04. At 0.05 (session 6, before the contact
     /// model's fixes) the shelf door succeeded in 3 of 10 jittered seeds instead of 6 at 0.15;
     /// at 0.15 the dishwasher flap hung at 1.49-1.52 rad with joints 2 and 6 at the band's
     /// edge in one run of 10, at 0.08 all 10 succeeded and the door's mean time to success
-    /// was 23 s instead of 29.
+    /// was 23 s instead of 29. At 0.08 the flap still hung so (1.49-1.52 rad for the last
+    /// 36 s, one run in ten, sessions 9 and 10): the planner alone, replayed from that state on
+    /// its own model, holds the flap at 1.53-1.55 only, the samples that would push it further
+    /// turning a joint into the band; at 0.04 ten jittered dishwasher runs all succeeded
+    /// (24.1 s mean time to success, 26.6 at 0.08 with one failure), ten door runs too (29.2
+    /// s, 27.9). A soft ramp before the band (weight 3 over 0.4 rad) made it worse: 6 of 10.
     pub joint_limit_margin: f64,
     /// Reach without cost (m, eq. 28). Default 0.85.
     pub r_max: f64,
+    /// Reach the arm is comfortable at while manipulating (m, from its mount to the tip):
+    /// beyond it `reach_comfort_weight * (r - reach_comfort_m)^2`, no constant, so that the
+    /// base follows the handle instead of the arm stretching towards `r_max`. Default 0.70.
+    /// The flap's hangs came with the arm stretched: 0.73 and 0.76 m at the end of the two
+    /// failed dishwasher runs of sessions 10 and 11 (the base backed away 0.1-0.15 m as the
+    /// flap opened), 0.59-0.75 m in the 18 that succeeded, the slowest of them at 0.75.
+    pub reach_comfort_m: f64,
+    /// Weight of the comfortable reach (0: off). Default 300 (0.3 at 0.73 m): ten jittered
+    /// dishwasher runs and ten door runs all succeeded (26.5 s and 28.6 s mean time to
+    /// success; 24.1 and 29.2 at 0), and the 50 runs all succeeded where the same
+    /// build at 0 had one flap hang of 50.
+    pub reach_comfort_weight: f64,
     /// Posture: weight of the squared distance of the arm's joints from the robot's start
     /// configuration (`robot.start_q`), which keeps the redundant arm out of contorted
     /// configurations that end at a joint limit. Default 0.02.
@@ -200,10 +217,12 @@ impl Default for ManipulationConfig {
             wrist_collision_weight: 100.0,
             joint_limit_constant: 10.0,
             joint_limit_quadratic: 100.0,
-            joint_limit_margin: 0.08,
+            joint_limit_margin: 0.04,
             posture_weight: 0.02,
             r_max: 0.85,
             r_min: 0.55,
+            reach_comfort_m: 0.70,
+            reach_comfort_weight: 300.0,
             reach_constant: 10.0,
             reach_quadratic: 1000.0,
             approach_tolerance_m: 0.05,
@@ -232,6 +251,7 @@ impl ManipulationConfig {
             ("object_weight", self.object_weight),
             ("object_linear", self.object_linear),
             ("posture_weight", self.posture_weight),
+            ("reach_comfort_weight", self.reach_comfort_weight),
             ("base_collision_weight", self.base_collision_weight),
             ("wrist_collision_weight", self.wrist_collision_weight),
             ("joint_limit_constant", self.joint_limit_constant),
@@ -244,6 +264,12 @@ impl ManipulationConfig {
         for (k, v, lo, hi) in [
             ("r_max", self.r_max, 0.0, 100.0),
             ("r_min", self.r_min, 0.0, self.r_max),
+            (
+                "reach_comfort_m",
+                self.reach_comfort_m,
+                self.r_min,
+                self.r_max,
+            ),
             ("approach_tolerance_m", self.approach_tolerance_m, 1e-4, 1.0),
             ("grasp_tolerance_m", self.grasp_tolerance_m, 1e-4, 1.0),
             (
