@@ -226,6 +226,79 @@ impl OrientedBox {
             .expect("three axes")
     }
 
+    /// Signed distance of `p` from the box (negative inside: minus the depth below the
+    /// nearest face). Convex in `p`.
+    #[inline]
+    pub fn signed_distance(&self, p: V3) -> f64 {
+        self.signed_distance_local(self.in_box_axes(sub(p, self.centre)))
+    }
+
+    /// `v` (a world vector) in the box's axes.
+    #[inline]
+    fn in_box_axes(&self, v: V3) -> V3 {
+        [0, 1, 2].map(|i| dot(v, [self.axes[i], self.axes[3 + i], self.axes[6 + i]]))
+    }
+
+    /// [`Self::signed_distance`] of a point given in the box's frame.
+    #[inline]
+    fn signed_distance_local(&self, l: V3) -> f64 {
+        let mut out = 0.0;
+        let mut inside = f64::NEG_INFINITY;
+        for i in 0..3 {
+            let e = l[i].abs() - self.half[i];
+            if e > 0.0 {
+                out += e * e;
+            }
+            inside = inside.max(e);
+        }
+        if out > 0.0 {
+            out.sqrt()
+        } else {
+            inside
+        }
+    }
+
+    /// The point of the segment `a`-`b` nearest the box when it lies between the ends and
+    /// is nearer than both (the segment across an edge or a corner of the box), with the
+    /// segment swept by `radius` possibly touching there; `None` otherwise. The distance is
+    /// convex along a segment: a golden-section search of it in the box's frame, to 1 % of
+    /// the length (about 1 mm along the hand's finger).
+    #[inline]
+    pub fn nearest_interior_point(&self, a: V3, b: V3, radius: f64) -> Option<V3> {
+        let la = self.in_box_axes(sub(a, self.centre));
+        let ld = self.in_box_axes(sub(b, a));
+        let at = |t: f64| [la[0] + t * ld[0], la[1] + t * ld[1], la[2] + t * ld[2]];
+        let (da, db) = (
+            self.signed_distance_local(la),
+            self.signed_distance_local(at(1.0)),
+        );
+        // the distance changes at most as fast as the point moves (1-Lipschitz)
+        if (da + db - norm(ld)) / 2.0 > radius {
+            return None;
+        }
+        const INV_PHI: f64 = 0.618_033_988_749_895;
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut t1 = hi - INV_PHI * (hi - lo);
+        let mut t2 = lo + INV_PHI * (hi - lo);
+        let mut f1 = self.signed_distance_local(at(t1));
+        let mut f2 = self.signed_distance_local(at(t2));
+        for _ in 0..8 {
+            if f1 < f2 {
+                hi = t2;
+                (t2, f2) = (t1, f1);
+                t1 = hi - INV_PHI * (hi - lo);
+                f1 = self.signed_distance_local(at(t1));
+            } else {
+                lo = t1;
+                (t1, f1) = (t2, f2);
+                t2 = lo + INV_PHI * (hi - lo);
+                f2 = self.signed_distance_local(at(t2));
+            }
+        }
+        let (t, d) = if f1 < f2 { (t1, f1) } else { (t2, f2) };
+        (d < da.min(db) - 1e-4 && d < radius).then(|| add(a, scale(sub(b, a), t)))
+    }
+
     /// Contact of a sphere at `p` with `radius` against the box.
     #[inline]
     pub fn sphere_contact(&self, p: V3, radius: f64) -> ContactPoint {
@@ -352,6 +425,44 @@ mod tests {
                 b.sphere_contact(p, 0.01)
             );
         }
+    }
+
+    #[test]
+    fn a_finger_lying_across_a_panels_edge_touches_it_between_its_ends() {
+        let b = OrientedBox {
+            centre: [0.0; 3],
+            axes: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+            half: [0.01, 0.35, 0.45],
+        };
+        // a segment at 45 degrees past the edge's corner (-0.01, 0.35), 8 mm from it: its
+        // middle is nearest, its ends 2 cm in front of the face and beside the edge
+        let off = 0.008 / 2f64.sqrt();
+        let (a, e) = (
+            [-0.03 - off, 0.33 + off, 0.0],
+            [0.01 - off, 0.37 + off, 0.0],
+        );
+        assert!(b.signed_distance(a) > 0.019 && b.signed_distance(e) > 0.019);
+        let p = b.nearest_interior_point(a, e, 0.01).unwrap();
+        assert!((b.signed_distance(p) - 0.008).abs() < 1e-4, "{p:?}");
+        assert!(b.sphere_contact(p, 0.01).depth > 0.0);
+        // the same segment through the corner region: inside the box there
+        let p = b
+            .nearest_interior_point(
+                [-0.03 + off, 0.33 - off, 0.0],
+                [0.01 + off, 0.37 - off, 0.0],
+                0.01,
+            )
+            .unwrap();
+        assert!(b.signed_distance(p) < 0.0, "{p:?}");
+        // the ends nearest (parallel to the face), or too far to touch: nothing to add
+        assert!(b
+            .nearest_interior_point([-0.02, 0.0, 0.0], [-0.02, 0.1, 0.0], 0.01)
+            .is_none());
+        assert!(b
+            .nearest_interior_point([-0.2, 0.31, 0.0], [-0.2, 0.39, 0.0], 0.01)
+            .is_none());
+        // inside the box: negative, minus the depth below the nearest face
+        assert!((b.signed_distance([0.004, 0.0, 0.0]) + 0.006).abs() < 1e-12);
     }
 
     #[test]

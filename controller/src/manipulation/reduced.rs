@@ -113,8 +113,9 @@ impl ReducedManipulation {
 
     /// Contact points of the hand at tip frame `tip` against the object at motion `m`, the
     /// hand on the panel's `hand_side` ([`ManipulationState::hand_side`]): calls `f` for each
-    /// hand capsule's contact with the handle and each sphere of the hand's capsule ends
-    /// against the panel.
+    /// hand capsule's contact with the handle and, against the panel, each sphere of the
+    /// hand's capsule ends and the capsule's point nearest the panel when it lies between
+    /// them.
     #[inline]
     pub fn contacts(
         &self,
@@ -140,12 +141,17 @@ impl ReducedManipulation {
             f(capsule_capsule(c, &handle));
             f(panel.sphere_contact_sided(c.a, c.radius, hand_side));
             f(panel.sphere_contact_sided(c.b, c.radius, hand_side));
+            // the capsule across the panel's edge: the finger wedged between the bar and the
+            // edge, its ends clear of the panel
+            if let Some(p) = panel.nearest_interior_point(c.a, c.b, c.radius) {
+                f(panel.sphere_contact_sided(p, c.radius, hand_side));
+            }
         }
     }
 
-    /// The object's panel at motion `m`.
+    /// The object's panel at motion `m` ([`ObjectModel::motion`]).
     #[inline]
-    fn panel_at(&self, m: &Frame) -> OrientedBox {
+    pub fn panel_at(&self, m: &Frame) -> OrientedBox {
         let p = &self.object.panel;
         OrientedBox {
             centre: m.apply(&p.centre),
