@@ -261,8 +261,8 @@ impl OrientedBox {
     /// The point of the segment `a`-`b` nearest the box when it lies between the ends and
     /// is nearer than both (the segment across an edge or a corner of the box), with the
     /// segment swept by `radius` possibly touching there; `None` otherwise. The distance is
-    /// convex along a segment: a golden-section search of it in the box's frame, to 1 % of
-    /// the length (about 1 mm along the hand's finger).
+    /// convex along a segment: a golden-section search of it in the box's frame, ten
+    /// evaluations, to 1.3 % of the length (about 1.3 mm along the hand's finger).
     #[inline]
     pub fn nearest_interior_point(&self, a: V3, b: V3, radius: f64) -> Option<V3> {
         let la = self.in_box_axes(sub(a, self.centre));
