@@ -100,7 +100,16 @@ impl ReachCost {
             + (ee.p[1] - mount[1]).powi(2)
             + (ee.p[2] - mount[2]).powi(2);
         if r2 > self.r_max * self.r_max {
-            let r = r2.sqrt();
+            self.cost_at(r2.sqrt())
+        } else {
+            0.0
+        }
+    }
+
+    /// The cost at a reach `r` (m, the end effector from the arm's base) already known.
+    #[inline]
+    pub fn cost_at(&self, r: f64) -> f64 {
+        if r > self.r_max {
             self.constant + self.quadratic * (r - self.r_max).powi(2)
         } else {
             0.0

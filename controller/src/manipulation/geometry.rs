@@ -194,7 +194,7 @@ impl OrientedBox {
     pub fn sphere_contact_sided(&self, p: V3, radius: f64, side: f64) -> ContactPoint {
         let d = sub(p, self.centre);
         let ax = |i: usize| [self.axes[i], self.axes[3 + i], self.axes[6 + i]];
-        let local = [dot(d, ax(0)), dot(d, ax(1)), dot(d, ax(2))];
+        let local = self.in_box_axes(d);
         let thin = self.thinnest_axis();
         let within = (0..3).all(|i| i == thin || local[i].abs() <= self.half[i]);
         if !within || side * local[thin] > self.half[thin] {
@@ -304,7 +304,7 @@ impl OrientedBox {
     pub fn sphere_contact(&self, p: V3, radius: f64) -> ContactPoint {
         let d = sub(p, self.centre);
         let ax = |i: usize| [self.axes[i], self.axes[3 + i], self.axes[6 + i]];
-        let local = [dot(d, ax(0)), dot(d, ax(1)), dot(d, ax(2))];
+        let local = self.in_box_axes(d);
         let inside = (0..3).all(|i| local[i].abs() <= self.half[i]);
         if inside {
             // the face nearest to the point: the object moves along its inward normal

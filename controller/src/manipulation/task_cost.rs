@@ -229,7 +229,7 @@ impl Cost<ManipulationState> for ManipulationCost {
             + self
                 .joint_limits
                 .cost(&r.q[..n], &self.lower[..n], &self.upper[..n])
-            + self.reach.cost(&r.mount, &r.ee)
+            + self.reach.cost_at(reach)
             + self.too_close(reach)
             + self.posture(&r.q[..n])
             + self.cfg.blocked_weight * x.blocked;
