@@ -213,6 +213,20 @@ impl FakeRidgeback {
     pub fn report(&self) -> FakeBaseReport {
         self.report.lock().unwrap().clone()
     }
+
+    /// The report once the newest command taken is zero velocity, or after `patience`
+    /// (whichever comes first): a message sent as the bridge exits may still be on its way
+    /// through DDS, or in the fake's queue until its next 20 ms cycle.
+    pub fn report_once_stopped(&self, patience: Duration) -> FakeBaseReport {
+        let deadline = Instant::now() + patience;
+        loop {
+            let r = self.report();
+            if r.last_command == [0.0; 3] || Instant::now() >= deadline {
+                return r;
+            }
+            std::thread::sleep(PERIOD);
+        }
+    }
 }
 
 impl Drop for FakeRidgeback {

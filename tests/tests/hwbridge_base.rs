@@ -69,7 +69,8 @@ fn the_tracker_drives_the_fake_base_over_ros2_and_the_fake_arm_over_fci() {
     assert_eq!(f(&r, "hwbridge.dropped_base_commands"), 0.0);
     assert_eq!(r["success"], true, "{r}");
     // and the bridge's driver sent zero velocity as it stopped
-    assert_eq!(base.report().last_command, [0.0; 3]);
+    let stopped = base.report_once_stopped(std::time::Duration::from_secs(2));
+    assert_eq!(stopped.last_command, [0.0; 3]);
 }
 
 #[test]

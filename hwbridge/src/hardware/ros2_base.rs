@@ -5,7 +5,8 @@
 //! All ROS 2 work runs on the driver's own thread. The bridge's 1 kHz loop only reads the
 //! newest pose and velocity (a sequence lock over atomics) and stores the newest command
 //! (atomics): no lock, no allocation, no waiting. The thread sends zero velocity when the
-//! loop's commands stop coming for [`COMMAND_HOLD_NS`], and when the driver is dropped.
+//! loop's commands stop coming for [`COMMAND_HOLD_NS`], and when the driver is dropped it
+//! sends zero [`STOP_REPEATS`] times, a period apart, before it leaves the DDS domain.
 
 use super::ros2_msgs::{Header, Odometry, PoseStamped, Time, Twist, TwistStamped, Vector3};
 use super::ros2_node::{node, topic};
@@ -19,6 +20,12 @@ use std::time::Duration;
 /// A command older than this (ns) is replaced by zero velocity on the wire: the bridge loop
 /// writes every millisecond, so this only happens when it is gone or stalled.
 pub const COMMAND_HOLD_NS: i64 = 50_000_000;
+
+/// Zero-velocity messages sent when the driver stops, one period apart. A single last
+/// message, published just before the participant is torn down, can be lost with it (the
+/// writer sends asynchronously; ros2-client exposes no wait for acknowledgment), and the
+/// base would then coast on its last command until its own `cmd_vel` timeout.
+pub const STOP_REPEATS: u32 = 5;
 
 /// What the ROS 2 thread and the bridge loop share.
 #[derive(Default)]
@@ -227,6 +234,7 @@ fn run_node(topics: &Topics, s: &Shared, ready: &std::sync::mpsc::Sender<Result<
     let mut odom: Option<Odometry> = None;
     let mut pose: Option<PoseStamped> = None;
     let mut yaw = 0.0;
+    let mut stops_left = STOP_REPEATS;
     loop {
         let stopping = s.stop.load(Ordering::Relaxed);
         while let Ok(Some((m, _))) = odom_sub.take() {
@@ -299,7 +307,10 @@ fn run_node(topics: &Topics, s: &Shared, ready: &std::sync::mpsc::Sender<Result<
             s.published.fetch_add(1, Ordering::Relaxed);
         }
         if stopping {
-            break;
+            stops_left -= 1;
+            if stops_left == 0 {
+                break;
+            }
         }
         std::thread::sleep(topics.period);
     }
