@@ -12,9 +12,9 @@
 //! The capsule's point nearest the panel counts now too
 //! (`OrientedBox::nearest_interior_point`). Pressing the wedged finger into the bar here
 //! opened the model's door 0.09 rad in 0.3 s before (the aligned finger: 0.04); now the
-//! corner's contact pushes the panel back and the door does not open (the rigid, velocity-
-//! tracked finger shuts it, where the world's arm stalls: either way a sample learns that
-//! the wedge does not open the door).
+//! corner's contact pushes the panel back and the door does not open. (Until the model's arm
+//! stalled against what cannot give way, `stall_depth`, the rigid finger pushed it shut;
+//! now it moves 0.004 rad and the arm stops, as the world's does.)
 
 #[path = "scene/mod.rs"]
 mod scene;

@@ -71,14 +71,16 @@ fn pulling_the_hooked_bar_opens_the_door_and_pushing_the_closed_door_does_not() 
         "still in contact: {}",
         s.contact_depth
     );
-    // the other way the finger pushes the panel: the door closes ...
+    // the other way the finger leaves the bar, reaches the panel about 5 cm on and pushes
+    // it: the door closes, as fast as the hand moves (0.1 m/s, 0.7 m from the hinge) ...
     let mut s = start(&m, &q, 0.3);
     let u = base_velocity([-0.1 * d[0], -0.1 * d[1]]);
-    for _ in 0..40 {
+    for _ in 0..60 {
         m.step(&mut s, &u, 0.015);
     }
-    assert!(s.object_q < 0.28, "door at {}", s.object_q);
-    // ... never past its limit: a closed door blocks the hand that pushes it
+    assert!(s.object_q < 0.27, "door at {}", s.object_q);
+    // ... never past its limit: a closed door blocks the hand that pushes it, and the arm
+    // stalls against it (`stall_depth`) ...
     let (_, mut m0, q0) = setup_at("door", 0.0);
     let d0 = pull_direction(&m0, 0.0);
     let mut s = start(&m0, &q0, 0.0);
@@ -87,6 +89,19 @@ fn pulling_the_hooked_bar_opens_the_door_and_pushing_the_closed_door_does_not() 
     for _ in 0..40 {
         m0.step(&mut s, &u, 0.015);
         assert!(s.object_q >= 0.0);
+        blocked = blocked.max(s.blocked);
+    }
+    assert_eq!(s.object_q, 0.0);
+    assert!(
+        blocked > 0.0 && blocked <= m0.stall_depth,
+        "blocked {blocked}, stall depth {}",
+        m0.stall_depth
+    );
+    // ... or, with the stall off, pushes on through the panel
+    m0.stall_depth = 0.0;
+    let mut s = start(&m0, &q0, 0.0);
+    for _ in 0..40 {
+        m0.step(&mut s, &u, 0.015);
         blocked = blocked.max(s.blocked);
     }
     assert_eq!(s.object_q, 0.0);

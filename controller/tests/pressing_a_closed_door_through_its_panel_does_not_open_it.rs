@@ -6,6 +6,9 @@
 //! the edge face across the door's path — and moved the door open by up to its whole range in
 //! one step. The planner learned to press on the shelf door's front to open it, and pressed
 //! for the whole minute while the real door, rightly, stayed shut (3 of 10 jittered seeds).
+//!
+//! Since the model's arm stalls against what cannot give way (`stall_depth`), the finger
+//! stops at the panel; with the stall off it still sinks through, and must not open it.
 
 #[path = "scene/mod.rs"]
 mod scene;
@@ -14,8 +17,16 @@ use pathwise_controller::model::Dynamics;
 
 #[test]
 fn pressing_a_closed_door_through_its_panel_does_not_open_it() {
-    for object in ["shelf_door", "door", "microwave", "dishwasher"] {
+    let stalls = [
+        0.0,
+        pathwise_shared::config::ManipulationConfig::default().stall_depth_m,
+    ];
+    for (object, stall) in ["shelf_door", "door", "microwave", "dishwasher"]
+        .into_iter()
+        .flat_map(|o| stalls.map(|s| (o, s)))
+    {
         let (_, mut m, q) = scene::setup_at(object, 0.0);
+        m.stall_depth = stall;
         let mut s = m.state(m.robot.state([q[0], q[1], q[2]], &q[3..]), 0.0, 0.0);
         // into the panel: against the pull, the object's motion at the grasp
         let g = m.object.grasp_at(0.0);
@@ -35,6 +46,13 @@ fn pressing_a_closed_door_through_its_panel_does_not_open_it() {
             );
             blocked = blocked.max(s.blocked);
         }
-        assert!(blocked > 0.1, "{object}: blocked only {blocked} m");
+        if stall == 0.0 {
+            assert!(blocked > 0.1, "{object}: blocked only {blocked} m");
+        } else {
+            assert!(
+                blocked > 0.0 && blocked <= stall,
+                "{object}: the arm stalls at the panel, blocked {blocked} m (stall {stall})"
+            );
+        }
     }
 }

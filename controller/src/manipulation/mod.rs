@@ -19,6 +19,6 @@ pub use hand_colliders::{hand_collider_builders, tessellate_box, MESH_QUADS};
 pub use object_model::ObjectModel;
 pub use phase_switch::{PhaseInputs, PhaseSwitch, StallDetector};
 pub use rapier_model::RapierManipulation;
-pub use reduced::{BaseFootprint, ManipulationState, ReducedManipulation};
+pub use reduced::{BaseFootprint, ManipulationState, ReducedManipulation, ResolvedContacts};
 pub use task_cost::{ManipulationCost, Phase};
 pub use wrist::WristGeometry;

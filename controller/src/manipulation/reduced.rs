@@ -70,6 +70,10 @@ pub struct ReducedManipulation {
     pub base_margin: f64,
     /// The wrist's links (none: not checked).
     pub wrist: Option<WristGeometry>,
+    /// A step that would press the hand deeper than this into what the object cannot give
+    /// way to, and deeper than before, leaves the robot where it was: the arm stalls (m; 0:
+    /// the hand passes through). Default 0.002 (`manipulation.stall_depth_m`).
+    pub stall_depth: f64,
 }
 
 /// A contact moves the object only when its normal is within about 78 degrees of the contact
@@ -79,6 +83,23 @@ pub struct ReducedManipulation {
 /// (n . J < 0.001) the model moved a closed shelf door by up to a radian in one step for 7 mm
 /// on its edge. A real contact that steep jams: it counts as blocked.
 const WEDGE_COS: f64 = 0.2;
+
+/// Contacts a step can meet: per hand capsule, the handle, the panel at both ends and at the
+/// core's nearest point.
+const MAX_CONTACTS: usize = 4 * MAX_HAND_CAPSULES;
+
+/// What [`ReducedManipulation::resolve_contacts`] found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResolvedContacts {
+    /// The object's configuration out of the hand.
+    pub q: f64,
+    /// Whether a contact moved it.
+    pub pushed: bool,
+    /// Penetration left that no move of the object clears (m).
+    pub blocked: f64,
+    /// Deepest contact before the object moved (m; negative: the smallest gap).
+    pub deepest: f64,
+}
 
 /// Points of the panel's mid-plane checked against the base: corners and edge midpoints.
 const PANEL_SAMPLES: [(f64, f64); 8] = [
@@ -106,6 +127,7 @@ impl ReducedManipulation {
             step: 0,
             hand_side: self.panel_at(&self.object.motion(q)).side_of(robot.ee.p),
         };
+        s.blocked = self.resolve_contacts(&s, q).blocked;
         s.base_collision = self.base_collision(&s);
         s.wrist_collision = self.wrist_collision(&s);
         s
@@ -147,6 +169,58 @@ impl ReducedManipulation {
                 f(panel.sphere_contact_sided(p, c.radius, hand_side));
             }
         }
+    }
+
+    /// The object moved out of the hand at `s.robot`'s tip, from configuration `q`: two
+    /// Gauss-Seidel passes over the contacts, linearised (after the object has moved by dq,
+    /// contact i is d_i - a_i dq deep, a_i = n_i . J_i), each contact moving the object just
+    /// enough to clear what is left of it. What no move clears (a steep contact, a limit, the
+    /// bar pinched between two parts of the hand pushing opposite ways) is the residual after
+    /// the last pass: `blocked`.
+    pub fn resolve_contacts(&self, s: &ManipulationState, mut q: f64) -> ResolvedContacts {
+        let mut out = ResolvedContacts {
+            q,
+            pushed: false,
+            blocked: 0.0,
+            deepest: f64::NEG_INFINITY,
+        };
+        for pass in 0..2 {
+            let m = self.object.motion(q);
+            let object = &self.object;
+            let mut dq_total = 0.0;
+            let mut seen = [(0.0, 0.0); MAX_CONTACTS];
+            let mut n_seen = 0;
+            self.contacts(&s.robot.ee, &m, s.hand_side, |c| {
+                if pass == 0 {
+                    out.deepest = out.deepest.max(c.depth);
+                }
+                if c.depth <= 0.0 {
+                    return;
+                }
+                let j = object.point_jacobian(c.point);
+                let a = dot(c.normal, j);
+                if n_seen < MAX_CONTACTS {
+                    seen[n_seen] = (c.depth, a);
+                    n_seen += 1;
+                }
+                let left = c.depth - a * dq_total;
+                if a.abs() < WEDGE_COS * norm(j).max(1e-3) || left <= 0.0 {
+                    return;
+                }
+                let want = (q + dq_total + left / a).clamp(object.limits[0], object.limits[1]);
+                dq_total = want - q;
+            });
+            if dq_total != 0.0 {
+                out.pushed = true;
+                q += dq_total;
+            }
+            out.blocked = seen[..n_seen]
+                .iter()
+                .map(|(d, a)| d - a * dq_total)
+                .fold(0.0, f64::max);
+        }
+        out.q = q;
+        out
     }
 
     /// The object's panel at motion `m` ([`ObjectModel::motion`]).
@@ -220,47 +294,20 @@ impl Dynamics for ReducedManipulation {
 
     #[inline]
     fn step(&mut self, s: &mut ManipulationState, u: &[f64], dt: f64) {
+        let before = s.robot;
         self.robot.step(&mut s.robot, u, dt);
         let (q0, qd0) = (s.object_q, s.object_qd);
-        let (mut q, qd_free) = self.object.free_step(q0, qd0, dt);
-        let mut blocked: f64 = 0.0;
-        let mut deepest = f64::NEG_INFINITY;
-        let mut pushed = false;
-        // two Gauss-Seidel passes over the contacts: each moves the object just enough
-        for pass in 0..2 {
-            let m = self.object.motion(q);
-            let tip = s.robot.ee;
-            let object = &self.object;
-            let mut dq_total = 0.0;
-            let mut residual: f64 = 0.0;
-            self.contacts(&tip, &m, s.hand_side, |c| {
-                if pass == 0 {
-                    deepest = deepest.max(c.depth);
-                }
-                if c.depth <= 0.0 {
-                    return;
-                }
-                let j = object.point_jacobian(c.point);
-                let a = dot(c.normal, j);
-                if a.abs() < WEDGE_COS * norm(j).max(1e-3) {
-                    residual = residual.max(c.depth);
-                    return;
-                }
-                let want = (q + dq_total + c.depth / a).clamp(object.limits[0], object.limits[1]);
-                let moved = want - (q + dq_total);
-                residual = residual.max(c.depth - a * moved);
-                dq_total += moved;
-            });
-            if dq_total != 0.0 {
-                pushed = true;
-                q += dq_total;
-            }
-            blocked = residual;
+        let (q_free, qd_free) = self.object.free_step(q0, qd0, dt);
+        let mut r = self.resolve_contacts(s, q_free);
+        if self.stall_depth > 0.0 && r.blocked > self.stall_depth && r.blocked > s.blocked {
+            // the hand pressed deeper into what cannot give way: the arm stalls there
+            s.robot = before;
+            r = self.resolve_contacts(s, q_free);
         }
-        s.object_q = q;
-        s.object_qd = if pushed { (q - q0) / dt } else { qd_free };
-        s.blocked = blocked;
-        s.contact_depth = deepest;
+        s.object_q = r.q;
+        s.object_qd = if r.pushed { (r.q - q0) / dt } else { qd_free };
+        s.blocked = r.blocked;
+        s.contact_depth = r.deepest;
         s.base_collision = self.base_collision(s);
         s.wrist_collision = self.wrist_collision(s);
         s.step += 1;

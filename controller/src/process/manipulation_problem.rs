@@ -52,6 +52,7 @@ impl ManipulationProblem<ReducedManipulation> {
             hand,
             base: BaseFootprint::RIDGEBACK,
             base_margin: cfg.manipulation.base_margin_m,
+            stall_depth: cfg.manipulation.stall_depth_m,
         })
     }
 }

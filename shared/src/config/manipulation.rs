@@ -113,6 +113,12 @@ pub struct ManipulationConfig {
     /// Cost per metre of penetration the object cannot give way to (pushing against a limit
     /// or a rigid part), every phase. Default 100.
     pub blocked_weight: f64,
+    /// The reduced model's arm stalls where a step would press the hand deeper than this
+    /// (m) into what the object cannot give way to, and deeper than it already was: the
+    /// robot stays where it was for that step, as the world's velocity-tracked arm stops
+    /// against the hinge's reaction. 0: the hand passes through, penalised by
+    /// `blocked_weight` only. Default 0.002.
+    pub stall_depth_m: f64,
     /// Object configuration error weight (eq. 29): w |e| (|e| + object_linear). Default 20.
     pub object_weight: f64,
     /// Linear part of the object error term: with 0 the term is the paper's squared error,
@@ -211,6 +217,7 @@ impl Default for ManipulationConfig {
             contact_weight: 10.0,
             insert_contact_weight: 3.0,
             blocked_weight: 100.0,
+            stall_depth_m: 0.002,
             object_weight: 20.0,
             object_linear: 3.0,
             base_collision_weight: 100.0,
@@ -282,6 +289,7 @@ impl ManipulationConfig {
             ("stall_improvement", self.stall_improvement, 0.0, 1.0),
             ("lost_distance_m", self.lost_distance_m, 1e-3, 10.0),
             ("base_margin_m", self.base_margin_m, 0.0, 1.0),
+            ("stall_depth_m", self.stall_depth_m, 0.0, 0.1),
             ("stuck_progress", self.stuck_progress, 0.0, 10.0),
             (
                 "manip_withdrawal_free_m",
