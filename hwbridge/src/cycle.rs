@@ -70,6 +70,9 @@ impl BridgeLoop {
         summary.cycles += 1;
         self.state.header = Header::new(summary.cycles, self.producer, now);
         self.state.watchdog_stop = u32::from(self.in_hold);
+        self.state.watchdog_stops = summary.watchdog_stops as u32;
+        self.state.pid = std::process::id();
+        self.state.started_wall_ns = pathwise_shared::clock::process_started_ns();
         self.state.wall_ns = now;
         let _ = self.state_pub.send_copy(self.state);
         self.notifier.ready("publishing state");

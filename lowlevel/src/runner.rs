@@ -3,5 +3,5 @@
 mod counters;
 mod process;
 
-pub use counters::{LoopCounters, Percentiles, TrackerSummary};
+pub use counters::{rejection_name, LoopCounters, Percentiles, TrackerSummary};
 pub use process::{run, LowlevelArgs, LowlevelError, TrackerLoop};

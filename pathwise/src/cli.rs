@@ -22,6 +22,10 @@ pub enum Commands {
     /// Run the simulated stack as separate processes and write a run report.
     #[command(subcommand)]
     Sim(SimCommand),
+    /// Give a running stack a task (reach, open, sequence, hold, stop) and follow it.
+    Task(crate::task_cmd::TaskArgs),
+    /// Health of a running stack: each process, the tracker, the planner, the task.
+    Status(crate::status_cmd::StatusArgs),
     /// Scripted plans for bring-up without the planner.
     #[command(subcommand)]
     Plan(PlanCommand),

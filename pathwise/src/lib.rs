@@ -20,7 +20,10 @@ pub mod sim_door;
 pub mod sim_reach;
 pub mod sim_track;
 pub mod stack;
+pub mod status_cmd;
 pub mod supervisor;
+pub mod task_client;
+pub mod task_cmd;
 pub mod trace;
 
 use clap::Parser;
@@ -72,6 +75,20 @@ pub fn main_entry() -> ! {
         Commands::Sim(SimCommand::Door(a)) => exit_of(sim_door::run(a)),
         Commands::Sim(SimCommand::Cycles(a)) => exit_of(sim_cycles::run(a)),
         Commands::Install(a) => exit_of(install::run(a)),
+        Commands::Task(a) => match task_cmd::run(a) {
+            Ok(c) => c,
+            Err(e) => {
+                eprintln!("task: error: {e}");
+                2
+            }
+        },
+        Commands::Status(a) => match status_cmd::run(a) {
+            Ok(c) => c,
+            Err(e) => {
+                eprintln!("status: error: {e}");
+                2
+            }
+        },
         Commands::Plot(a) => exit_of(plots::plot_command(a)),
         Commands::Experiments(a) => exit_of(experiments::run(a)),
         Commands::Replay(a) => match recording::summarise(&a.file) {

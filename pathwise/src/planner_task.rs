@@ -3,21 +3,22 @@
 //! planner gate, the controller's command line, and the teardown that reads its summary.
 
 use crate::stack::{StackOptions, StackOutcome};
+use crate::task_client::TaskClient;
 use iceoryx2::prelude::Node;
 use pathwise_controller::process::ControllerSummary;
 use pathwise_shared::config::PathwiseConfig;
-use pathwise_shared::ipc::{self, Ipc, LatestPublisher, LatestSubscriber};
+use pathwise_shared::ipc::{self, Ipc, LatestSubscriber};
 use pathwise_shared::model::SerialChain;
 use pathwise_shared::services::ServiceNames;
-use pathwise_shared::{PlannerStats, Task};
+use pathwise_shared::PlannerStats;
 use std::path::PathBuf;
 
 /// The launcher's side of a planner-driven run.
 pub struct PlannerTask {
     /// The launcher's node (keep it until the run is over, then give it to [`finish`]).
     pub node: Node<Ipc>,
-    /// Tasks for the controller.
-    pub task_pub: LatestPublisher<Task>,
+    /// Tasks for the controller and its answers, as `pathwise task` sends and follows them.
+    pub tasks: TaskClient,
     /// The controller's statistics.
     pub stats_sub: LatestSubscriber<PlannerStats>,
     /// The tracker's chain (root to tip) of `cfg`'s robot.
@@ -40,7 +41,7 @@ impl PlannerTask {
             .map_err(|e| err(&e))?;
         let names = ServiceNames::new(&opts.prefix);
         let node = ipc::node(node_name).map_err(|e| err(&e))?;
-        let task_pub = ipc::sole_publisher::<Task>(&node, &names.task()).map_err(|e| err(&e))?;
+        let tasks = TaskClient::open(&node, &names)?;
         let stats_sub = ipc::latest_subscriber::<PlannerStats>(&node, &names.planner_stats())
             .map_err(|e| err(&e))?;
         opts.bridge_extra = vec![
@@ -51,7 +52,7 @@ impl PlannerTask {
         let _ = std::fs::remove_file(&controller_stats);
         Ok(Self {
             node,
-            task_pub,
+            tasks,
             stats_sub,
             chain,
             controller_stats,

@@ -8,9 +8,9 @@
 
 use crate::supervisor::Role;
 use pathwise_shared::config::{config_path, PathwiseConfig};
-use pathwise_shared::ipc::{self, LatestPublisher, LatestSubscriber};
+use pathwise_shared::ipc::{self, LatestSubscriber};
 use pathwise_shared::services::ServiceNames;
-use pathwise_shared::{Command, Header, Plan, RobotState, Task};
+use pathwise_shared::{Command, Plan, RobotState, Task};
 use serde::Serialize;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -94,7 +94,7 @@ struct Ports {
     plan: LatestSubscriber<Plan>,
     producer: [u64; 3],
     /// The manipulation task, republished every 100 ms for each new planner instance.
-    task_pub: LatestPublisher<Task>,
+    tasks: crate::task_client::TaskClient,
     task: Task,
     last_task: Option<Instant>,
 }
@@ -106,8 +106,7 @@ impl Ports {
             .last_task
             .is_none_or(|t| t.elapsed() > Duration::from_millis(100))
         {
-            self.task.header.seq += 1;
-            let _ = self.task_pub.send_copy(self.task);
+            self.tasks.send(&self.task, 0);
             self.last_task = Some(Instant::now());
         }
         if let Some(s) = ipc::take_latest(&self.state) {
@@ -232,19 +231,16 @@ pub fn run(args: &SimCyclesArgs) -> Result<i32, String> {
         .map_err(|e| e.to_string())?;
     let names = ServiceNames::new(&prefix);
     let node = ipc::node("launcher-cycles").map_err(|e| e.to_string())?;
+    let mut tasks = crate::task_client::TaskClient::open(&node, &names)?;
+    let mut task = tasks.new_task(Task::MANIPULATE);
+    task.object_target = cfg.sim.object.target;
     let mut ports = Ports {
         state: ipc::latest_subscriber(&node, &names.state()).map_err(|e| e.to_string())?,
         command: ipc::latest_subscriber(&node, &names.command()).map_err(|e| e.to_string())?,
         plan: ipc::latest_subscriber(&node, &names.plan()).map_err(|e| e.to_string())?,
         producer: [0; 3],
-        task_pub: ipc::sole_publisher(&node, &names.task()).map_err(|e| e.to_string())?,
-        task: Task {
-            header: Header::new(0, ipc::new_producer_id(), 0),
-            task_id: 1,
-            kind: Task::MANIPULATE,
-            object_target: cfg.sim.object.target,
-            ..Task::default()
-        },
+        tasks,
+        task,
         last_task: None,
     };
     let wall0 = Instant::now();

@@ -76,7 +76,9 @@ struct DisturbanceResult {
 struct DoorObserver {
     object: ObjectModel,
     chain: SerialChain,
-    task_pub: LatestPublisher<Task>,
+    tasks: crate::task_client::TaskClient,
+    task: Task,
+    status: Option<pathwise_shared::TaskStatus>,
     push_pub: LatestPublisher<Disturbance>,
     stats_sub: LatestSubscriber<PlannerStats>,
     producer: u64,
@@ -110,14 +112,9 @@ fn phase_name(code: u32) -> &'static str {
 
 impl DoorObserver {
     fn publish_task(&mut self, t: f64) {
-        self.seq += 1;
-        let _ = self.task_pub.send_copy(Task {
-            header: Header::new(self.seq, self.producer, (t * 1e9) as i64),
-            task_id: 1,
-            kind: Task::MANIPULATE,
-            object_target: self.object.target,
-            ..Task::default()
-        });
+        // repeated now and then, as an operator's launcher would: a restarted controller
+        // takes it up again (repeats change nothing for the instance that has it)
+        self.tasks.send(&self.task, (t * 1e9) as i64);
         self.last_publish = Some(Instant::now());
     }
 }
@@ -129,6 +126,9 @@ impl Observer for DoorObserver {
             .is_none_or(|p| p.elapsed() > Duration::from_millis(100))
         {
             self.publish_task(self.last_t);
+        }
+        if let Some(st) = self.tasks.poll() {
+            self.status = Some(st);
         }
         if let Some(p) = ipc::take_latest(&self.stats_sub) {
             if p.phase != self.phase {
@@ -322,7 +322,7 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
     opts.config = Some(config_file);
     let PlannerTask {
         node,
-        task_pub,
+        mut tasks,
         stats_sub,
         chain,
         controller_stats,
@@ -331,12 +331,17 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
         ipc::sole_publisher::<Disturbance>(&node, &ServiceNames::new(&opts.prefix).disturbance())
             .map_err(|e| e.to_string())?;
     let object = ObjectModel::from(&cfg.sim.object);
+    let mut task = tasks.new_task(Task::MANIPULATE);
+    let _ = task.set_object(&cfg.sim.object.name);
+    task.object_target = object.target;
     let mut obs = DoorObserver {
         q: object.limits[0],
         max_q: object.limits[0],
         object,
         chain,
-        task_pub,
+        tasks,
+        task,
+        status: None,
         push_pub,
         stats_sub,
         producer: ipc::new_producer_id(),
@@ -360,6 +365,14 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
     let controller = controller_args("manipulation", &controller_stats);
     let mut outcome = run_stack(&mut opts, controller, &mut obs)?;
     let o = obs;
+    let controller_status = o.status.map(|st| {
+        let own = if st.current.task_id == o.task.task_id {
+            st.current
+        } else {
+            st.other
+        };
+        json!({"state": own.state().as_str(), "reason": own.text()})
+    });
     let (q_final, success_at, phases, disturbance, stats, max_q) = (
         o.q,
         o.success_at,
@@ -407,6 +420,7 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
             "time_to_success_s": success_at,
             "phases": phases.iter().map(|(t, p)| json!({"t_s": t, "phase": p})).collect::<Vec<_>>(),
             "contact_losses": stats.contact_losses,
+            "controller_status": controller_status,
             "disturbance": disturbance,
             "timeline": timeline_path.display().to_string(),
         }),

@@ -1,23 +1,19 @@
 //! `pathwise sim reach`: controller, tracker and bridge as separate processes; the end
-//! effector visits a sequence of target poses around the robot (paper Fig. 3). A target counts
-//! as reached under 2 cm and 0.05 rad.
+//! effector visits a sequence of target poses around the robot (paper Fig. 3), each sent as
+//! `pathwise task reach` sends it; a target counts as reached when the controller says so
+//! (`[task]` tolerances: 2 cm and 0.05 rad by default).
 
 use crate::planner_task::{controller_args, finish, PlannerTask};
 use crate::stack::{run_stack, Observer};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use pathwise_shared::config::{config_path, PathwiseConfig};
-use pathwise_shared::ipc::{self, LatestPublisher, LatestSubscriber};
+use pathwise_shared::ipc::{self, LatestSubscriber};
 use pathwise_shared::model::SerialChain;
-use pathwise_shared::{Header, Plan, PlannerStats, RobotState, Task};
+use pathwise_shared::{Plan, PlannerStats, RobotState, Task, TaskState};
 use serde::Deserialize;
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-
-/// Position tolerance of a reached target (m).
-pub const POSITION_TOLERANCE: f64 = 0.02;
-/// Orientation tolerance of a reached target (rad).
-pub const ORIENTATION_TOLERANCE: f64 = 0.05;
 
 /// The built-in kinematic configuration (`config/kinematic.toml`).
 pub const KINEMATIC_TOML: &str = include_str!("../../config/kinematic.toml");
@@ -110,11 +106,11 @@ struct ReachObserver {
     current: usize,
     started_at: f64,
     timeout: f64,
-    task_pub: LatestPublisher<Task>,
+    tasks: crate::task_client::TaskClient,
+    task: Option<Task>,
+    answered: bool,
     stats_sub: LatestSubscriber<PlannerStats>,
     last_publish: Option<Instant>,
-    producer: u64,
-    seq: u64,
     done_at: Option<f64>,
     planner_stats: PlannerStats,
     last_t: f64,
@@ -122,26 +118,28 @@ struct ReachObserver {
 
 impl ReachObserver {
     fn publish_task(&mut self, t: f64) {
-        let Some((target, iso)) = self.targets.get(self.current) else {
+        let Some((_, iso)) = self.targets.get(self.current) else {
             return;
         };
-        let q = iso.rotation.quaternion();
-        self.seq += 1;
-        let _ = self.task_pub.send_copy(Task {
-            header: Header::new(self.seq, self.producer, (t * 1e9) as i64),
-            task_id: self.current as u64 + 1,
-            kind: Task::REACH,
-            _reserved: 0,
-            target_position: target.position,
-            target_quaternion: [q.i, q.j, q.k, q.w],
-            object_target: 0.0,
+        let task = *self.task.get_or_insert_with(|| {
+            let q = iso.rotation.quaternion();
+            let mut task = self.tasks.new_task(Task::REACH);
+            task.target_position = iso.translation.vector.into();
+            task.target_quaternion = [q.i, q.j, q.k, q.w];
+            task.timeout_s = self.timeout;
+            task
         });
+        // repeated now and then, whether or not the clock moves: a controller that starts
+        // (or restarts) late picks it up; repeats change nothing for the one that has it
+        self.tasks.send(&task, (t * 1e9) as i64);
         self.last_publish = Some(Instant::now());
     }
 
     fn advance(&mut self, t: f64) {
         self.current += 1;
         self.started_at = t;
+        self.task = None;
+        self.answered = false;
         if self.current >= self.targets.len() {
             self.done_at = Some(t);
         } else {
@@ -152,8 +150,6 @@ impl ReachObserver {
 
 impl Observer for ReachObserver {
     fn poll(&mut self) {
-        // (re)publish the task now and then, whether or not the clock moves: a controller
-        // that starts (or restarts) late picks it up
         if self
             .last_publish
             .is_none_or(|p| p.elapsed() > Duration::from_millis(100))
@@ -163,19 +159,20 @@ impl Observer for ReachObserver {
     }
 
     fn observe(&mut self, t: f64, s: &RobotState, _plan: Option<&Plan>) {
+        self.last_t = t;
         if let Some(p) = ipc::take_latest(&self.stats_sub) {
             self.planner_stats = p;
         }
         if self.current >= self.targets.len() {
             return;
         }
-        // (re)publish the task now and then: a restarted controller picks it up
         if self
             .last_publish
             .is_none_or(|p| p.elapsed() > Duration::from_millis(100))
         {
             self.publish_task(t);
         }
+        // the world's measure of the errors, for the report
         let ee = self.chain.forward_kinematics(&s.q[..self.chain.dof()]);
         let (_, iso) = &self.targets[self.current];
         let dp = (ee.translation.vector - iso.translation.vector).norm();
@@ -183,35 +180,50 @@ impl Observer for ReachObserver {
         let r = &mut self.results[self.current];
         r.position_error_m = dp;
         r.orientation_error_rad = da;
-        if dp < POSITION_TOLERANCE && da < ORIENTATION_TOLERANCE {
-            r.reached = true;
-            r.time_s = Some(t - self.started_at);
-            tracing::info!(
-                "target {} reached after {:.2} s (error {:.4} m, {:.4} rad)",
-                self.current + 1,
-                t - self.started_at,
-                dp,
-                da
-            );
-            self.advance(t);
-        } else if self.planner_stats.unreachable != 0
-            && self.planner_stats.task_id == self.current as u64 + 1
-        {
-            r.unreachable = true;
-            tracing::warn!(
-                "target {} is outside the robot's reach; skipped",
-                self.current + 1
-            );
-            self.advance(t);
-        } else if t - self.started_at > self.timeout {
-            tracing::warn!(
-                "target {} not reached within {} s (error {:.3} m, {:.3} rad)",
-                self.current + 1,
-                self.timeout,
-                dp,
-                da
-            );
-            self.advance(t);
+        // the controller's verdict, as `pathwise task` follows it
+        let (Some(task), Some(status)) =
+            (self.task, self.tasks.poll().or(self.tasks.last().copied()))
+        else {
+            return;
+        };
+        use crate::task_client::TaskView;
+        let view = self.tasks.view(&status, &task, self.answered);
+        let state = match view {
+            TaskView::InForce(o) => {
+                self.answered = true;
+                o.state()
+            }
+            TaskView::Ended(o) => o.state(),
+            TaskView::Unanswered | TaskView::Replaced => return,
+        };
+        let n = self.current + 1;
+        match state {
+            TaskState::Reached => {
+                r.reached = true;
+                r.time_s = Some(t - self.started_at);
+                tracing::info!(
+                    "target {n} reached after {:.2} s (error {dp:.4} m, {da:.4} rad)",
+                    t - self.started_at
+                );
+                self.advance(t);
+            }
+            TaskState::Unreachable => {
+                r.unreachable = true;
+                tracing::warn!("target {n} is outside the robot's reach; skipped");
+                self.advance(t);
+            }
+            TaskState::Active | TaskState::None => {}
+            other => {
+                tracing::warn!(
+                    "target {n} {}: {} (error {dp:.3} m, {da:.3} rad)",
+                    other.as_str(),
+                    match view {
+                        TaskView::InForce(o) | TaskView::Ended(o) => o.text().to_string(),
+                        _ => String::new(),
+                    }
+                );
+                self.advance(t);
+            }
         }
     }
 }
@@ -256,7 +268,7 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
     opts.hardware_arm = args.hwbridge.clone();
     let PlannerTask {
         node,
-        task_pub,
+        tasks,
         stats_sub,
         chain,
         controller_stats,
@@ -287,11 +299,11 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
         current: 0,
         started_at: 0.0,
         timeout: args.target_timeout,
-        task_pub,
+        tasks,
+        task: None,
+        answered: false,
         stats_sub,
         last_publish: None,
-        producer: ipc::new_producer_id(),
-        seq: 0,
         done_at: None,
         planner_stats: PlannerStats::default(),
         last_t: 0.0,
@@ -321,8 +333,8 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
                "targets": results.len()}),
         json!({
             "kind": "reach",
-            "position_tolerance_m": POSITION_TOLERANCE,
-            "orientation_tolerance_rad": ORIENTATION_TOLERANCE,
+            "position_tolerance_m": cfg.task.position_tolerance_m,
+            "orientation_tolerance_rad": cfg.task.orientation_tolerance_rad,
             "targets": results,
             "reached": results.iter().filter(|r| r.reached).count(),
             "unreachable": results.iter().filter(|r| r.unreachable).count(),

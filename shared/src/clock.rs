@@ -47,6 +47,27 @@ pub fn monotonic_ns() -> i64 {
     ts.tv_sec * 1_000_000_000 + ts.tv_nsec
 }
 
+/// CLOCK_MONOTONIC time (ns) this process started: the process's start time from
+/// `/proc/self/stat`, read on the first call (falls back to the first call's time where /proc
+/// is not readable). Reported in every process's statistics, so `pathwise status` gives
+/// uptimes.
+pub fn process_started_ns() -> i64 {
+    static STARTED: std::sync::OnceLock<i64> = std::sync::OnceLock::new();
+    *STARTED.get_or_init(|| start_time_from_proc().unwrap_or_else(monotonic_ns))
+}
+
+/// Field 22 of `/proc/self/stat` (start time in clock ticks since boot; CLOCK_MONOTONIC counts
+/// from boot too, less the time suspended, which a robot PC does not do while it runs).
+fn start_time_from_proc() -> Option<i64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // the command name (field 2) is in parentheses and may hold spaces
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let ticks: i64 = rest.split(' ').nth(19)?.parse().ok()?;
+    // SAFETY: sysconf has no memory effects.
+    let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+    (hz > 0).then(|| ticks * (1_000_000_000 / hz as i64))
+}
+
 /// Sleeps until the absolute CLOCK_MONOTONIC time `deadline_ns` (clock_nanosleep with
 /// TIMER_ABSTIME), so that the period does not drift with the work done in each cycle.
 pub fn sleep_until_ns(deadline_ns: i64) {

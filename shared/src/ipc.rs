@@ -53,9 +53,9 @@ pub enum IpcError {
 }
 
 /// Subscribers a state-like service accepts (tracker, controller, launcher, recorder, tools).
-const MAX_SUBSCRIBERS: usize = 8;
+const MAX_SUBSCRIBERS: usize = 16;
 /// Nodes a service accepts.
-const MAX_NODES: usize = 16;
+const MAX_NODES: usize = 32;
 
 /// A node that leaves signal handling to the process (pathwise installs its own handlers).
 pub fn node(name: &str) -> Result<Node<Ipc>, IpcError> {
@@ -186,4 +186,43 @@ pub fn services_under(prefix: &str) -> Vec<String> {
         CallbackProgression::Continue
     });
     out
+}
+
+/// Publishers the task service accepts at once: operators' `pathwise task` commands, the ROS 2
+/// goal bridge, a launcher.
+pub const TASK_PUBLISHERS: usize = 8;
+
+/// A publisher of tasks, one of up to [`TASK_PUBLISHERS`] senders.
+pub fn task_publisher(
+    node: &Node<Ipc>,
+    name: &str,
+) -> Result<LatestPublisher<crate::Task>, IpcError> {
+    let factory = service::<crate::Task>(node, name, TASK_PUBLISHERS)?;
+    factory.publisher_builder().create().map_err(|e| match e {
+        iceoryx2::port::publisher::PublisherCreateError::ExceedsMaxSupportedPublishers => {
+            IpcError::Port {
+                service: name.to_string(),
+                reason: format!("{TASK_PUBLISHERS} task senders are connected already"),
+            }
+        }
+        other => IpcError::Port {
+            service: name.to_string(),
+            reason: format!("{other:?}"),
+        },
+    })
+}
+
+/// The controller's subscriber of tasks: one sample buffered per sender.
+pub fn task_subscriber(
+    node: &Node<Ipc>,
+    name: &str,
+) -> Result<LatestSubscriber<crate::Task>, IpcError> {
+    let factory = service::<crate::Task>(node, name, TASK_PUBLISHERS)?;
+    factory
+        .subscriber_builder()
+        .create()
+        .map_err(|e| IpcError::Port {
+            service: name.to_string(),
+            reason: format!("{e:?}"),
+        })
 }

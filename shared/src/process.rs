@@ -60,6 +60,8 @@ static TRACE_GUARD: std::sync::Mutex<Option<tracing_chrome::FlushGuard>> =
 /// Chrome trace format (opens in Perfetto or chrome://tracing); call [`finish_tracing`] before
 /// exiting. Tracing allocates per span: it is a diagnostic mode, not for the robot.
 pub fn init_logging() {
+    // read the process's start time now, not first in a real-time loop
+    let _ = crate::clock::process_started_ns();
     use tracing_subscriber::layer::SubscriberExt;
     use tracing_subscriber::util::SubscriberInitExt;
     use tracing_subscriber::Layer;

@@ -37,6 +37,10 @@ impl ServiceNames {
     pub fn task(&self) -> String {
         format!("{}/task", self.prefix)
     }
+    /// The controller's answers to tasks ([`crate::TaskStatus`]).
+    pub fn task_status(&self) -> String {
+        format!("{}/task_status", self.prefix)
+    }
     /// Planner statistics.
     pub fn planner_stats(&self) -> String {
         format!("{}/planner_stats", self.prefix)

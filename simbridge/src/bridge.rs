@@ -196,6 +196,9 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
         world.read_state(&mut state);
         state.header = Header::new(seq, producer, t_ns);
         state.watchdog_stop = u32::from(in_watchdog);
+        state.watchdog_stops = summary.watchdog_stops as u32;
+        state.pid = std::process::id();
+        state.started_wall_ns = pathwise_shared::clock::process_started_ns();
         state.wall_ns = monotonic_ns();
         let _ = state_pub.send_copy(state);
         notifier.ready("publishing state");

@@ -2,8 +2,8 @@
 //! `WatchdogSec=` in `deploy/systemd/`): each is started as systemd would, with
 //! `$NOTIFY_SOCKET` and `$WATCHDOG_USEC`, and the test plays systemd's side of the socket.
 //! READY=1 must come only once a process serves (the tracker: after it has ticked on a state
-//! from the bridge; the planner: after its first plan, which needs a task), and WATCHDOG=1
-//! must keep coming while its loop runs.
+//! from the bridge; the planner: once it has a state and answers tasks, with or without one),
+//! and WATCHDOG=1 must keep coming while its loop runs, idle or planning.
 
 use pathwise_shared::ipc;
 use pathwise_shared::services::ServiceNames;
@@ -105,31 +105,38 @@ fn ready_comes_once_each_process_serves_and_the_watchdog_is_fed_from_its_loop() 
         tracker.wait_for("READY=1", Duration::from_secs(10)),
         "tracker never ready"
     );
-    // the planner has a state but no task: not ready until it has planned
+    // the planner serves tasks once it has a state: ready without one, fed while idle
     let planner = start(&env, &["controller", "--task", "manipulation"]);
-    let early = planner.messages(Duration::from_millis(1500));
     assert!(
-        !early.iter().any(|m| m.starts_with("READY=1")),
-        "planner ready without a task: {early:?}"
+        planner.wait_for("READY=1", Duration::from_secs(20)),
+        "planner never ready"
     );
+    planner.drain();
+    let idle = planner.messages(Duration::from_millis(1000));
+    let fed = idle.iter().filter(|m| *m == "WATCHDOG=1").count();
+    assert!(
+        (5..=15).contains(&fed),
+        "idle planner: {fed} watchdog messages in 1 s: {idle:?}"
+    );
+    // and planning
     let node = ipc::node("sd-notify-test").unwrap();
     let names = ServiceNames::new(&env.prefix);
-    let task_pub = ipc::sole_publisher::<Task>(&node, &names.task()).unwrap();
+    let task_pub = ipc::task_publisher(&node, &names.task()).unwrap();
+    let _ = task_pub.send_copy(Task {
+        header: Header::new(1, 99, 0),
+        task_id: 1,
+        kind: Task::MANIPULATE,
+        object_target: 1.57,
+        ..Task::default()
+    });
+    let stats =
+        ipc::latest_subscriber::<pathwise_shared::PlannerStats>(&node, &names.planner_stats())
+            .unwrap();
     let until = Instant::now() + Duration::from_secs(20);
-    let mut ready = false;
-    let mut seq = 0;
-    while !ready && Instant::now() < until {
-        seq += 1;
-        let _ = task_pub.send_copy(Task {
-            header: Header::new(seq, 99, 0),
-            task_id: 1,
-            kind: Task::MANIPULATE,
-            object_target: 1.57,
-            ..Task::default()
-        });
-        ready = planner.wait_for("READY=1", Duration::from_millis(200));
+    while ipc::take_latest(&stats).is_none() {
+        assert!(Instant::now() < until, "the planner never planned the task");
+        std::thread::sleep(Duration::from_millis(20));
     }
-    assert!(ready, "planner never ready with a task");
     // WatchdogSec 0.2 s: a message every 0.1 s from each running loop
     for (name, unit) in [
         ("bridge", &bridge),

@@ -53,6 +53,9 @@ pub struct ManipulationCost {
     pub regrip: bool,
     /// The object (grasp frames, target).
     pub object: ObjectModel,
+    /// A reach (or hold) goal for the tip in the world: while set, the cost tracks it under
+    /// the reaching weights with the collision indicator, and has no object term.
+    pub goal: Option<Frame>,
     cfg: ManipulationConfig,
     joint_limits: JointLimitCost,
     reach: ReachCost,
@@ -92,6 +95,7 @@ impl ManipulationCost {
             phase: Phase::Approach,
             regrip: false,
             object,
+            goal: None,
             joint_limits: JointLimitCost {
                 constant: cfg.joint_limit_constant,
                 quadratic: cfg.joint_limit_quadratic,
@@ -112,6 +116,9 @@ impl ManipulationCost {
     /// The frame the tip tracks in the current phase, with the object at `q`.
     #[inline]
     pub fn tracked_frame(&self, q: f64) -> Frame {
+        if let Some(g) = self.goal {
+            return g;
+        }
         match self.phase {
             Phase::Approach => self.object.pre_grasp_at(q),
             Phase::Insert | Phase::Manipulate => self.object.grasp_at(q),
@@ -122,6 +129,7 @@ impl ManipulationCost {
     #[inline]
     pub fn tracking(&self, q: f64) -> Se3Tracking {
         let (w_lin, w_ang) = match self.phase {
+            _ if self.goal.is_some() => (self.cfg.reach_w_lin, self.cfg.reach_w_ang),
             Phase::Approach | Phase::Insert => (self.cfg.reach_w_lin, self.cfg.reach_w_ang),
             Phase::Manipulate if self.regrip => (self.cfg.reach_w_lin, self.cfg.reach_w_ang),
             Phase::Manipulate => (self.cfg.manip_w_lin, self.cfg.manip_w_ang),
@@ -153,6 +161,10 @@ impl ManipulationCost {
     #[inline]
     pub fn tracking_cost(&self, q: f64, tip: &Frame) -> f64 {
         let t = self.tracking(q);
+        if self.goal.is_some() {
+            // a goal's orientation is the operator's, not a hook's that may point either way
+            return t.cost(tip);
+        }
         let (dp, a, b) = errors_either_roll(&t.target, tip);
         let a = a.min(b);
         t.w_lin * dp * dp + t.w_ang * a * a
@@ -162,6 +174,9 @@ impl ManipulationCost {
     /// bar either way) nearer to `tip`.
     pub fn nearest_tracked_frame(&self, q: f64, tip: &Frame) -> Frame {
         let t = self.tracked_frame(q);
+        if self.goal.is_some() {
+            return t;
+        }
         let (_, a, b) = errors_either_roll(&t, tip);
         if a <= b {
             t
@@ -241,6 +256,12 @@ impl Cost<ManipulationState> for ManipulationCost {
             c += self.cfg.base_collision_weight * (0.05 + x.base_collision);
         }
         match self.phase {
+            // a reach goal: the hand touches nothing on its way (eq. 26)
+            _ if self.goal.is_some() => {
+                if x.contact_depth > 0.0 {
+                    c += self.cfg.contact_weight;
+                }
+            }
             // collision avoidance while reaching (eq. 26): the hand touches nothing
             Phase::Approach => {
                 if x.contact_depth > 0.0 {

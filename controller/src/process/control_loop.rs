@@ -1,31 +1,32 @@
 //! The controller's loop, the same for every task: take the newest task and state, run one
 //! planner iteration from the state, publish the whole optimal sequence and the statistics.
 
+use super::task_server::{TaskAction, TaskJudge, TaskProgress, TaskServer};
 use super::{ControllerError, ControllerSummary};
 use crate::model::{Cost, Dynamics};
 use crate::mppi::{IterationStats, Mppi};
 use pathwise_shared::clock::{monotonic_ns, ClockMode};
+use pathwise_shared::config::TaskConfig;
 use pathwise_shared::fault_signals::{
     normal_planner, slow_planner, CORRUPT_PLANS, SLOW_PLANNER_FACTOR,
 };
 use pathwise_shared::ipc;
 use pathwise_shared::services::ServiceNames;
-use pathwise_shared::{Header, Plan, PlannerStats, RobotState, Task};
+use pathwise_shared::{Header, Plan, PlannerStats, RobotState, Task, TaskStatus};
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 /// What a task adds to the loop: how a measured state becomes the model's start state, the
 /// cost, and how the model's inputs become the tracker's joint velocities.
-pub trait Problem {
+pub trait Problem: TaskJudge {
     /// The rollout model.
     type Model: Dynamics;
     /// The cost over its states.
     type Cost: Cost<<Self::Model as Dynamics>::State>;
-    /// The task kind served ([`Task::REACH`] or [`Task::MANIPULATE`]).
-    const KIND: u32;
     /// Where the model's coordinates sit in the tracker's joint vector.
     fn joint_map(&self) -> &super::JointMap;
-    /// A new or repeated task message.
+    /// A newly accepted task, resolved into the world ([`Task::REACH`], [`Task::HOLD`] as a
+    /// reach to the pose it holds, or [`Task::MANIPULATE`]).
     fn set_task(&mut self, task: &Task);
     /// The model's start state from a measured state (no allocation).
     fn start_state(&mut self, s: &RobotState) -> <Self::Model as Dynamics>::State;
@@ -43,6 +44,8 @@ pub trait Problem {
     );
     /// Task-specific statistics fields.
     fn fill_stats(&self, x0: &<Self::Model as Dynamics>::State, stats: &mut PlannerStats);
+    /// The task's progress at `x0` (no allocation).
+    fn progress(&self, x0: &<Self::Model as Dynamics>::State) -> TaskProgress;
 }
 
 /// Runs the loop until SIGINT/SIGTERM. `n_joints` is the tracker's joint count.
@@ -53,6 +56,7 @@ pub fn control_loop<P: Problem>(
     names: &ServiceNames,
     clock: ClockMode,
     period_ns: i64,
+    task_cfg: &TaskConfig,
 ) -> Result<ControllerSummary, ControllerError> {
     let ipc_err = |e: ipc::IpcError| ControllerError::Ipc(e.to_string());
     let node = ipc::node("controller").map_err(ipc_err)?;
@@ -60,7 +64,9 @@ pub fn control_loop<P: Problem>(
     let stats_pub =
         ipc::sole_publisher::<PlannerStats>(&node, &names.planner_stats()).map_err(ipc_err)?;
     let state_sub = ipc::latest_subscriber::<RobotState>(&node, &names.state()).map_err(ipc_err)?;
-    let task_sub = ipc::latest_subscriber::<Task>(&node, &names.task()).map_err(ipc_err)?;
+    let task_sub = ipc::task_subscriber(&node, &names.task()).map_err(ipc_err)?;
+    let status_pub =
+        ipc::sole_publisher::<TaskStatus>(&node, &names.task_status()).map_err(ipc_err)?;
     let stop = pathwise_shared::rt::termination_flag();
     // fault injection (`--fault corrupt-plan`): SIGUSR1 makes the next second of the clock's
     // plans corrupt, so that the tracker's rejection is exercised end to end
@@ -84,45 +90,73 @@ pub fn control_loop<P: Problem>(
         dt_ns,
         ..Plan::default()
     };
-    let mut task: Option<Task> = None;
+    let mut server = TaskServer::new(task_cfg, problem.serves(), producer);
+    let mut last_status_wall = 0;
     let mut state = RobotState::default();
+    let mut new_state = false;
+    let pid = std::process::id();
+    let started_wall_ns = pathwise_shared::clock::process_started_ns();
     let mut next_ns = i64::MIN;
     let mut seq = 0u64;
     let mut times_ms: Vec<f64> = pathwise_shared::rt::prefaulted_vec(1 << 16);
     let mut stage: Vec<[f64; 5]> = pathwise_shared::rt::prefaulted_vec(1 << 16);
-    let mut warned_kind = false;
-    // systemd (Type=notify): ready with the first plan out, watchdog fed per iteration
+    // systemd (Type=notify): ready once serving tasks, watchdog fed per iteration and while
+    // idle
     let mut notifier = pathwise_shared::sd_notify::Notifier::from_env();
     while !stop.load(Ordering::Relaxed) {
-        if let Some(t) = ipc::take_latest(&task_sub) {
-            if t.kind != P::KIND {
-                if !warned_kind {
-                    tracing::warn!(
-                        "controller: ignoring task {} of kind {} (this controller serves kind {})",
-                        t.task_id,
-                        t.kind,
-                        P::KIND
-                    );
-                    warned_kind = true;
-                }
-            } else {
-                if task.is_none_or(|old| old.task_id != t.task_id) {
-                    tracing::info!("controller: task {} (kind {})", t.task_id, t.kind);
-                }
-                problem.set_task(&t);
-                task = Some(t);
-            }
+        // every sender's newest task (one buffered per sender: bounded work per cycle)
+        while let Ok(Some(sample)) = task_sub.receive() {
+            server.receive(sample.payload());
         }
         if let Some(s) = ipc::take_latest(&state_sub) {
             state = s;
+            new_state = true;
+        }
+        let mut end_plans = false;
+        match server.accept_pending(problem, &state) {
+            TaskAction::NewGoal(t) => {
+                problem.set_task(&t);
+                mppi.reset();
+                next_ns = i64::MIN;
+                last_status_wall = 0;
+            }
+            TaskAction::EndPlans => end_plans = true,
+            TaskAction::None => {}
+        }
+        if !server.planning() && server.current().is_some() && new_state {
+            // a stop (or a failed task) is judged on the measured state alone: at rest yet?
+            let x0 = problem.start_state(&state);
+            let p = problem.progress(&x0);
+            if server.judge(state.header.stamp_ns, &p, &state) == TaskAction::EndPlans {
+                end_plans = true;
+            }
+            new_state = false;
+        }
+        if end_plans {
+            seq += 1;
+            let _ = plan_pub.send_copy(ending_plan(&plan, seq, producer, &state));
+            next_ns = i64::MIN;
+            last_status_wall = 0;
+        }
+        let wall = monotonic_ns();
+        if wall - last_status_wall > 100_000_000 {
+            let _ = status_pub.send_copy(server.stamped(state.header.stamp_ns));
+            last_status_wall = wall;
+            // systemd (Type=notify): ready once it serves tasks on the bridge's states; the
+            // watchdog is fed while the loop turns, idle or planning
+            if state.header.seq != 0 {
+                notifier.ready("serving tasks");
+            }
+            notifier.watchdog();
         }
         let ready = state.header.seq != 0
-            && task.is_some()
+            && server.planning()
             && (clock == ClockMode::Realtime || state.header.stamp_ns >= next_ns);
         if !ready {
             std::thread::sleep(Duration::from_micros(20));
             continue;
         }
+        new_state = false;
         if slow_on.swap(false, Ordering::Relaxed) {
             tracing::warn!("controller: fault injection: iterations {SLOW_PLANNER_FACTOR}x slower");
             slowdown = SLOW_PLANNER_FACTOR;
@@ -131,7 +165,7 @@ pub fn control_loop<P: Problem>(
             tracing::info!("controller: fault injection over: iterations at the normal rate");
             slowdown = 1;
         }
-        let t = task.expect("ready implies a task");
+        let task_id = server.current().map(|t| t.task_id).unwrap_or(0);
         let x0 = problem.start_state(&state);
         let t0 = state.header.stamp_ns as f64 * 1e-9;
         let wall0 = monotonic_ns();
@@ -191,7 +225,7 @@ pub fn control_loop<P: Problem>(
         let mut stats = PlannerStats {
             header: Header::new(seq, producer, state.header.stamp_ns),
             iterations: st.iteration,
-            task_id: t.task_id,
+            task_id,
             iteration_ms: ms,
             cost_min: st.cost_min,
             cost_nominal: st.cost_nominal,
@@ -201,9 +235,19 @@ pub fn control_loop<P: Problem>(
             threads: mppi.params().threads as u32,
             ..PlannerStats::default()
         };
+        stats.pid = pid;
+        stats.started_wall_ns = started_wall_ns;
+        stats.wall_ns = monotonic_ns();
         problem.fill_stats(&x0, &mut stats);
         let _ = stats_pub.send_copy(stats);
-        notifier.ready("planning");
+        let progress = problem.progress(&x0);
+        if server.judge(state.header.stamp_ns, &progress, &state) == TaskAction::EndPlans {
+            // failed: its plans end here
+            seq += 1;
+            let _ = plan_pub.send_copy(ending_plan(&plan, seq, producer, &state));
+        }
+        let _ = status_pub.send_copy(server.stamped(state.header.stamp_ns));
+        last_status_wall = monotonic_ns();
         notifier.watchdog();
         match clock {
             ClockMode::Sim => next_ns = plan.next_plan_ns,
@@ -221,4 +265,17 @@ pub fn control_loop<P: Problem>(
         mppi.params(),
         n,
     ))
+}
+
+/// The plan that ends the plans: one knot of zero velocity at the state's time, so the tracker
+/// is past the plan's end at once and ramps the robot to rest within its ramp time.
+fn ending_plan(plan: &Plan, seq: u64, producer: u64, state: &RobotState) -> Plan {
+    let mut last = *plan;
+    last.n_knots = 1;
+    last.u[0] = [0.0; pathwise_shared::MAX_DOF];
+    last.header = Header::new(seq, producer, state.header.stamp_ns);
+    last.state_seq = state.header.seq;
+    last.t0_ns = state.header.stamp_ns;
+    last.next_plan_ns = 0;
+    last
 }

@@ -2,7 +2,8 @@
 //! its target through contact, in phases (approach, insert, manipulate), on a manipulation
 //! model with a holonomic base.
 
-use super::{ControllerError, JointMap, Problem};
+use super::{ControllerError, JointMap, Problem, TaskJudge, TaskProgress};
+use crate::kinematic::Frame;
 use crate::kinematic::{KinematicManipulator, MAX_ARM_DOF};
 use crate::manipulation::{
     BaseFootprint, HandGeometry, ManipulationCost, ManipulationState, ObjectModel, PhaseInputs,
@@ -10,7 +11,7 @@ use crate::manipulation::{
 };
 use crate::model::{Cost, Dynamics};
 use crate::mppi::Mppi;
-use pathwise_shared::config::PathwiseConfig;
+use pathwise_shared::config::{ManipulationConfig, PathwiseConfig};
 use pathwise_shared::model::RobotDescription;
 use pathwise_shared::{Plan, PlannerStats, RobotState, Task, MAX_DOF};
 
@@ -22,6 +23,11 @@ pub struct ManipulationProblem<D> {
     map: JointMap,
     arm_q: [f64; MAX_ARM_DOF],
     tracking_error: f64,
+    orientation_error: f64,
+    phase_cfg: ManipulationConfig,
+    object_name: String,
+    object_tolerance: f64,
+    reach_limit: f64,
     _model: std::marker::PhantomData<fn() -> D>,
 }
 
@@ -73,10 +79,15 @@ impl<D> ManipulationProblem<D> {
                 &nominal,
             ),
             phases: PhaseSwitch::new(&cfg.manipulation),
+            reach_limit: super::reach_problem::arm_reach(&reduced.robot),
             reduced: reduced.clone(),
             map,
             arm_q: [0.0; MAX_ARM_DOF],
             tracking_error: 0.0,
+            orientation_error: 0.0,
+            phase_cfg: cfg.manipulation.clone(),
+            object_name: cfg.sim.object.name.clone(),
+            object_tolerance: cfg.sim.object.tolerance,
             _model: std::marker::PhantomData,
         }
     }
@@ -88,15 +99,33 @@ where
 {
     type Model = D;
     type Cost = ManipulationCost;
-    const KIND: u32 = Task::MANIPULATE;
 
     fn joint_map(&self) -> &JointMap {
         &self.map
     }
 
     fn set_task(&mut self, t: &Task) {
-        if t.object_target.is_finite() {
-            self.cost.object.target = t.object_target;
+        match t.kind {
+            Task::MANIPULATE => {
+                if t.object_target.is_finite() {
+                    self.cost.object.target = t.object_target;
+                }
+                self.cost.goal = None;
+                // the phases begin anew; a finger already hooked on the bar manipulates at once
+                self.phases = PhaseSwitch::new(&self.phase_cfg);
+                self.cost.phase = Default::default();
+                self.cost.regrip = false;
+            }
+            _ => {
+                let [x, y, z, w] = t.target_quaternion;
+                let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                    w, x, y, z,
+                ));
+                let p = t.target_position;
+                let iso = nalgebra::Isometry3::from_parts(p.into(), q);
+                self.cost.goal = Some(Frame::from_isometry(&iso));
+                self.cost.regrip = false;
+            }
         }
     }
 
@@ -113,6 +142,15 @@ where
     }
 
     fn prepare(&mut self, t: f64, x0: &ManipulationState) -> bool {
+        if let Some(g) = &self.cost.goal {
+            let tracking = crate::costs::Se3Tracking {
+                target: *g,
+                w_lin: 1.0,
+                w_ang: 1.0,
+            };
+            (self.tracking_error, self.orientation_error) = tracking.errors(&x0.robot.ee);
+            return false;
+        }
         let tracked = self.cost.nearest_tracked_frame(x0.object_q, &x0.robot.ee);
         let across = self.phases.lost_distance_m();
         let hooked = self
@@ -151,7 +189,12 @@ where
             );
         }
         self.cost.regrip = regrip;
-        self.tracking_error = self.cost.tracking(x0.object_q).errors(&x0.robot.ee).0;
+        let tracking = crate::costs::Se3Tracking {
+            target: tracked,
+            w_lin: 1.0,
+            w_ang: 1.0,
+        };
+        (self.tracking_error, self.orientation_error) = tracking.errors(&x0.robot.ee);
         false
     }
 
@@ -175,9 +218,74 @@ where
         }
     }
 
+    fn progress(&self, x0: &ManipulationState) -> TaskProgress {
+        TaskProgress {
+            position_error_m: self.tracking_error,
+            orientation_error_rad: self.orientation_error,
+            object_q: x0.object_q,
+            object_target: self.cost.object.target,
+            object_tolerance: self.object_tolerance,
+            phase: if self.cost.goal.is_some() {
+                0
+            } else {
+                self.cost.phase.code()
+            },
+        }
+    }
+
     fn fill_stats(&self, _x0: &ManipulationState, stats: &mut PlannerStats) {
-        stats.phase = self.cost.phase.code();
+        stats.phase = if self.cost.goal.is_some() {
+            0
+        } else {
+            self.cost.phase.code()
+        };
         stats.contact_losses = self.phases.contact_losses;
         stats.tracking_error_m = self.tracking_error;
+    }
+}
+
+impl<D> TaskJudge for ManipulationProblem<D> {
+    fn serves(&self) -> u32 {
+        (1 << Task::HOLD) | (1 << Task::REACH) | (1 << Task::MANIPULATE) | (1 << Task::STOP)
+    }
+
+    fn check_task(&self, t: &Task) -> Result<(), String> {
+        if t.kind != Task::MANIPULATE {
+            return Ok(());
+        }
+        if let Some(name) = t.object() {
+            if name != self.object_name {
+                return Err(format!(
+                    "object '{name}' is not the one this controller manipulates: '{}' (sim.object in its configuration)",
+                    self.object_name
+                ));
+            }
+        } else if t.object_name[0] != 0 {
+            return Err("object name is not UTF-8".into());
+        }
+        let [lo, hi] = self.cost.object.limits;
+        if t.object_target.is_finite() && !(lo..=hi).contains(&t.object_target) {
+            return Err(format!(
+                "object target = {}, allowed: {lo} ..= {hi} (the limits of '{}')",
+                t.object_target, self.object_name
+            ));
+        }
+        Ok(())
+    }
+
+    fn tip_and_mount(&mut self, s: &RobotState) -> (Frame, [f64; 3]) {
+        let n = self.reduced.robot.arm_dof();
+        let base = self.map.split(&s.q, &mut self.arm_q[..n]);
+        let r = self.reduced.robot.state(base, &self.arm_q[..n]);
+        (r.ee, r.mount)
+    }
+
+    fn base_pose(&mut self, s: &RobotState) -> [f64; 3] {
+        let n = self.reduced.robot.arm_dof();
+        self.map.split(&s.q, &mut self.arm_q[..n])
+    }
+
+    fn vertical_reach(&self) -> f64 {
+        self.reach_limit
     }
 }

@@ -8,11 +8,13 @@ mod control_loop;
 mod joint_map;
 mod manipulation_problem;
 mod reach_problem;
+mod task_server;
 
 pub use control_loop::{control_loop, Problem};
 pub use joint_map::JointMap;
 pub use manipulation_problem::ManipulationProblem;
 pub use reach_problem::ReachProblem;
+pub use task_server::{frame_quaternion, TaskAction, TaskJudge, TaskProgress, TaskServer};
 
 use crate::kinematic::KinematicManipulator;
 use crate::model::Dynamics;
@@ -197,7 +199,15 @@ where
     );
     let (names, clock) = (&setup.names, setup.clock);
     let mut summary = mppi.with_pool(move |mppi| {
-        control_loop(mppi, &mut problem, n_joints, names, clock, period_ns)
+        control_loop(
+            mppi,
+            &mut problem,
+            n_joints,
+            names,
+            clock,
+            period_ns,
+            &cfg.task,
+        )
     })?;
     summary.model = model_name.to_string();
     tracing::info!(

@@ -1,7 +1,8 @@
 //! The target-reaching task (paper eq. 34, Fig. 3) on the kinematic model with a
 //! non-holonomic base.
 
-use super::{JointMap, Problem};
+use super::{JointMap, Problem, TaskJudge, TaskProgress};
+use crate::kinematic::Frame;
 use crate::kinematic::{KinematicManipulator, KinematicState, MAX_ARM_DOF};
 use crate::mppi::Mppi;
 use crate::reach::ReachTaskCost;
@@ -37,7 +38,7 @@ impl ReachProblem {
 }
 
 /// An upper bound of the arm's reach from its mount: the sum of its link offsets.
-fn arm_reach(model: &KinematicManipulator) -> f64 {
+pub(super) fn arm_reach(model: &KinematicManipulator) -> f64 {
     let zero = [0.0; MAX_ARM_DOF];
     let s = model.state([0.0; 3], &zero[..model.arm_dof()]);
     let d = (0..3)
@@ -51,7 +52,6 @@ fn arm_reach(model: &KinematicManipulator) -> f64 {
 impl Problem for ReachProblem {
     type Model = KinematicManipulator;
     type Cost = ReachTaskCost;
-    const KIND: u32 = Task::REACH;
 
     fn joint_map(&self) -> &JointMap {
         &self.map
@@ -102,9 +102,52 @@ impl Problem for ReachProblem {
         }
     }
 
+    fn progress(&self, x0: &KinematicState) -> TaskProgress {
+        let (dp, da) = self.cost.tracking.errors(&x0.ee);
+        TaskProgress {
+            position_error_m: dp,
+            orientation_error_rad: da,
+            object_q: f64::NAN,
+            object_target: f64::NAN,
+            object_tolerance: 0.0,
+            phase: 0,
+        }
+    }
+
     fn fill_stats(&self, x0: &KinematicState, stats: &mut PlannerStats) {
         let dz = (self.target_z - x0.mount[2]).abs();
         stats.unreachable = u32::from(dz > self.reach_limit);
         stats.tracking_error_m = self.cost.tracking.errors(&x0.ee).0;
+    }
+}
+
+impl TaskJudge for ReachProblem {
+    fn serves(&self) -> u32 {
+        (1 << Task::HOLD) | (1 << Task::REACH) | (1 << Task::STOP)
+    }
+
+    fn check_task(&self, t: &Task) -> Result<(), String> {
+        if t.kind == Task::MANIPULATE {
+            return Err(
+                "this controller runs the reaching task (controller --task reach) and \
+                        manipulates no object"
+                    .into(),
+            );
+        }
+        Ok(())
+    }
+
+    fn tip_and_mount(&mut self, s: &RobotState) -> (Frame, [f64; 3]) {
+        let x = self.start_state(s);
+        (x.ee, x.mount)
+    }
+
+    fn base_pose(&mut self, s: &RobotState) -> [f64; 3] {
+        let n = self.model.arm_dof();
+        self.map.split(&s.q, &mut self.arm_q[..n])
+    }
+
+    fn vertical_reach(&self) -> f64 {
+        self.reach_limit
     }
 }

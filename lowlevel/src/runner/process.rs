@@ -448,6 +448,13 @@ fn spawn_reporter(
                         max_velocity_ratio: s.max_velocity_ratio,
                         sched_fifo: u32::from(counters.sched_fifo.load(Ordering::Relaxed)),
                         in_safe_stop: u32::from(counters.in_safe_stop.load(Ordering::Relaxed)),
+                        rejected_by_reason: std::array::from_fn(|i| {
+                            counters.rejections_by_reason[i].load(Ordering::Relaxed)
+                        }),
+                        pid: std::process::id(),
+                        _reserved: 0,
+                        started_wall_ns: pathwise_shared::clock::process_started_ns(),
+                        wall_ns: pathwise_shared::clock::monotonic_ns(),
                     });
                 }
             }

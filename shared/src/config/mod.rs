@@ -8,6 +8,7 @@ mod manipulation;
 mod object;
 mod planner;
 mod sections;
+mod task;
 
 pub use error::ConfigError;
 pub use hardware::{BaseDriverKind, HardwareConfig};
@@ -15,6 +16,7 @@ pub use manipulation::{HandShapeKind, ManipulationConfig, ManipulationModelKind}
 pub use object::{object_catalogue, ObjectConfig, ObjectKind, OBJECTS_TOML};
 pub use planner::{KinematicConfig, MppiParams, ParamsError, ReachConfig};
 pub use sections::{RobotConfig, SimConfig, SimModel, TrackerConfig};
+pub use task::TaskConfig;
 
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -39,6 +41,8 @@ pub struct PathwiseConfig {
     pub manipulation: ManipulationConfig,
     /// The real robot behind `hwbridge`.
     pub hardware: HardwareConfig,
+    /// How the controller judges its tasks.
+    pub task: TaskConfig,
 }
 
 impl PathwiseConfig {
@@ -74,6 +78,7 @@ impl PathwiseConfig {
         self.reach.validate(file)?;
         self.manipulation.validate(file)?;
         self.hardware.validate(file)?;
+        self.task.validate(file)?;
         self.sim.validate(file)
     }
 

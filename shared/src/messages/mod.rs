@@ -11,6 +11,7 @@ mod header;
 mod plan;
 mod state;
 mod task;
+mod task_status;
 mod telemetry;
 
 pub use command::Command;
@@ -18,7 +19,10 @@ pub use disturbance::Disturbance;
 pub use header::Header;
 pub use plan::{Plan, PlanLimits, PlanRejection};
 pub use state::{RobotState, MAX_OBJECT_DOF};
-pub use task::{PlannerStats, Task};
+pub use task::{
+    fixed_str, write_fixed_str, write_fixed_str_truncated, PlannerStats, Task, OBJECT_NAME_LEN,
+};
+pub use task_status::{TaskOutcome, TaskState, TaskStatus, STATUS_TEXT_LEN};
 pub use telemetry::TrackerStats;
 
 /// Largest number of robot joints (actuated degrees of freedom) a message can carry.

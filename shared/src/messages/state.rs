@@ -9,7 +9,7 @@ pub const MAX_OBJECT_DOF: usize = 2;
 /// In simulated-clock mode `header.stamp_ns` *is* the clock: every other process follows it.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("pathwise::RobotState::v1")]
+#[type_name("pathwise::RobotState::v2")]
 pub struct RobotState {
     /// Producer, sequence number, and the time the state was measured.
     pub header: Header,
@@ -33,6 +33,12 @@ pub struct RobotState {
     pub contact: u32,
     /// 1 when the bridge's command watchdog has stopped the robot, else 0.
     pub watchdog_stop: u32,
+    /// Times the bridge's command watchdog has stopped the robot since the bridge started.
+    pub watchdog_stops: u32,
+    /// Process id of the bridge.
+    pub pid: u32,
+    /// CLOCK_MONOTONIC time the bridge process started (ns).
+    pub started_wall_ns: i64,
 }
 
 impl Default for RobotState {
@@ -49,6 +55,9 @@ impl Default for RobotState {
             object_qdot: [0.0; MAX_OBJECT_DOF],
             contact: 0,
             watchdog_stop: 0,
+            watchdog_stops: 0,
+            pid: 0,
+            started_wall_ns: 0,
         }
     }
 }

@@ -5,7 +5,7 @@ use iceoryx2::prelude::ZeroCopySend;
 /// non-real-time reporter thread (never from the loop itself).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("pathwise::TrackerStats::v1")]
+#[type_name("pathwise::TrackerStats::v2")]
 pub struct TrackerStats {
     /// Producer, sequence number and the clock time of the report.
     pub header: Header,
@@ -31,4 +31,16 @@ pub struct TrackerStats {
     pub sched_fifo: u32,
     /// 1 while the tracker is in its safe-stop ramp or hold.
     pub in_safe_stop: u32,
+    /// Plans rejected per reason: index 1 wrong dimension, 2 bad knot count, 3 bad time step,
+    /// 4 NaN or Inf, 5 absurd value, 6 time base out of tolerance, 7 out-of-order sequence,
+    /// 8 from a retired planner instance (0 unused).
+    pub rejected_by_reason: [u64; 9],
+    /// Process id of the tracker.
+    pub pid: u32,
+    /// Reserved (alignment).
+    pub _reserved: u32,
+    /// CLOCK_MONOTONIC time the tracker process started (ns).
+    pub started_wall_ns: i64,
+    /// CLOCK_MONOTONIC time of this report (ns).
+    pub wall_ns: i64,
 }
