@@ -26,6 +26,10 @@ pub enum Commands {
     Task(crate::task_cmd::TaskArgs),
     /// Health of a running stack: each process, the tracker, the planner, the task.
     Status(crate::status_cmd::StatusArgs),
+    /// The stack on ROS 2: /joint_states, /tf, the planner's path, /diagnostics out, goal
+    /// poses in (build with `--features ros2`).
+    #[cfg(feature = "ros2")]
+    Ros2(crate::ros2::Ros2Args),
     /// Scripted plans for bring-up without the planner.
     #[command(subcommand)]
     Plan(PlanCommand),

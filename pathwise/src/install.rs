@@ -7,7 +7,7 @@ use pathwise_shared::config::{PathwiseConfig, OBJECTS_TOML};
 use std::path::{Path, PathBuf};
 
 /// The units, as committed (`deploy/systemd/`).
-const UNITS: [(&str, &str); 4] = [
+const UNITS: [(&str, &str); 5] = [
     (
         "pathwise.target",
         include_str!("../../deploy/systemd/pathwise.target"),
@@ -23,6 +23,10 @@ const UNITS: [(&str, &str); 4] = [
     (
         "pathwise-controller.service",
         include_str!("../../deploy/systemd/pathwise-controller.service"),
+    ),
+    (
+        "pathwise-ros2.service",
+        include_str!("../../deploy/systemd/pathwise-ros2.service"),
     ),
 ];
 

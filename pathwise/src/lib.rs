@@ -15,6 +15,8 @@ pub mod planner_task;
 pub mod plots;
 pub mod recording;
 pub mod report;
+#[cfg(feature = "ros2")]
+pub mod ros2;
 pub mod sim_cycles;
 pub mod sim_door;
 pub mod sim_reach;
@@ -79,6 +81,14 @@ pub fn main_entry() -> ! {
             Ok(c) => c,
             Err(e) => {
                 eprintln!("task: error: {e}");
+                2
+            }
+        },
+        #[cfg(feature = "ros2")]
+        Commands::Ros2(a) => match ros2::run(a) {
+            Ok(c) => c,
+            Err(e) => {
+                eprintln!("ros2: error: {e}");
                 2
             }
         },

@@ -156,6 +156,7 @@ impl Observer for ReachObserver {
         {
             self.publish_task(self.last_t);
         }
+        self.follow_status(self.last_t);
     }
 
     fn observe(&mut self, t: f64, s: &RobotState, _plan: Option<&Plan>) {
@@ -180,12 +181,28 @@ impl Observer for ReachObserver {
         let r = &mut self.results[self.current];
         r.position_error_m = dp;
         r.orientation_error_rad = da;
-        // the controller's verdict, as `pathwise task` follows it
+        self.follow_status(t);
+    }
+}
+
+impl ReachObserver {
+    /// The controller's verdict on the current target, as `pathwise task` follows it (also
+    /// while the clock stands: a refused target starts no plan, and on the simulated clock
+    /// the bridge's time waits for the first plan).
+    fn follow_status(&mut self, t: f64) {
+        if self.current >= self.targets.len() {
+            return;
+        }
         let (Some(task), Some(status)) =
             (self.task, self.tasks.poll().or(self.tasks.last().copied()))
         else {
             return;
         };
+        let (dp, da) = {
+            let r = &self.results[self.current];
+            (r.position_error_m, r.orientation_error_rad)
+        };
+        let r = &mut self.results[self.current];
         use crate::task_client::TaskView;
         let view = self.tasks.view(&status, &task, self.answered);
         let state = match view {

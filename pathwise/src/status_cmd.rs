@@ -60,159 +60,209 @@ fn uptime_s(now: i64, started: i64) -> Option<f64> {
     (started > 0).then(|| (now - started) as f64 * 1e-9)
 }
 
-/// One report: the JSON and the names of the processes that are down, with why.
+/// What a stack publishes about itself, observed over a window: the newest and the window's
+/// first message of each service (for rates).
+pub struct StackObserver {
+    prefix: String,
+    state_sub: ipc::LatestSubscriber<RobotState>,
+    tracker_sub: ipc::LatestSubscriber<TrackerStats>,
+    planner_sub: ipc::LatestSubscriber<PlannerStats>,
+    task_sub: ipc::LatestSubscriber<TaskStatus>,
+    st: Seen<RobotState>,
+    tr: Seen<TrackerStats>,
+    pl: Seen<PlannerStats>,
+    ts: Seen<TaskStatus>,
+}
+
+impl StackObserver {
+    /// Subscribes on `node` to the stack under `prefix`.
+    pub fn open(node: &iceoryx2::prelude::Node<ipc::Ipc>, prefix: &str) -> Result<Self, String> {
+        let names = ServiceNames::new(prefix);
+        let err = |e: ipc::IpcError| e.to_string();
+        Ok(Self {
+            prefix: prefix.to_string(),
+            state_sub: ipc::latest_subscriber(node, &names.state()).map_err(err)?,
+            tracker_sub: ipc::latest_subscriber(node, &names.tracker_stats()).map_err(err)?,
+            planner_sub: ipc::latest_subscriber(node, &names.planner_stats()).map_err(err)?,
+            task_sub: ipc::latest_subscriber(node, &names.task_status()).map_err(err)?,
+            st: Seen::default(),
+            tr: Seen::default(),
+            pl: Seen::default(),
+            ts: Seen::default(),
+        })
+    }
+
+    /// Takes what arrived since the last call.
+    pub fn poll(&mut self) {
+        let now = monotonic_ns();
+        if let Some(s) = ipc::take_latest(&self.state_sub) {
+            self.st.add(s, now);
+        }
+        if let Some(s) = ipc::take_latest(&self.tracker_sub) {
+            self.tr.add(s, now);
+        }
+        if let Some(s) = ipc::take_latest(&self.planner_sub) {
+            self.pl.add(s, now);
+        }
+        if let Some(s) = ipc::take_latest(&self.task_sub) {
+            self.ts.add(s, now);
+        }
+    }
+
+    /// The newest state seen.
+    pub fn state(&self) -> Option<&RobotState> {
+        self.st.last.as_ref().map(|(s, _)| s)
+    }
+
+    /// The newest task status seen.
+    pub fn task_status(&self) -> Option<&TaskStatus> {
+        self.ts.last.as_ref().map(|(s, _)| s)
+    }
+
+    /// Starts a new window: rates are measured from the next message on, the newest messages
+    /// are kept.
+    pub fn new_window(&mut self) {
+        self.st.first = self.st.last;
+        self.tr.first = self.tr.last;
+        self.pl.first = self.pl.last;
+        self.ts.first = self.ts.last;
+    }
+
+    /// The report: JSON, and each process that is down with why. A process whose newest
+    /// message is older than `stale` seconds is stale.
+    pub fn report(&self, stale: f64) -> (Value, Vec<String>) {
+        let (st, tr, pl, ts) = (&self.st, &self.tr, &self.pl, &self.ts);
+        let prefix = &self.prefix;
+        let now = monotonic_ns();
+        let mut down = Vec::new();
+        let mut judge = |name: &str, what: &str, wall: Option<i64>| -> &'static str {
+            match wall {
+                None => {
+                    down.push(format!(
+                        "{name}: missing (no {what} under prefix '{}')",
+                        prefix
+                    ));
+                    "missing"
+                }
+                Some(w) if age_s(now, w) > stale => {
+                    down.push(format!(
+                        "{name}: stale (newest {what} {:.1} s old)",
+                        age_s(now, w)
+                    ));
+                    "stale"
+                }
+                Some(_) => "up",
+            }
+        };
+        // rates from the window's first and newest messages (sequence numbers, ticks, iterations)
+        let rate = |a: Option<(u64, i64)>, b: Option<(u64, i64)>| -> Option<f64> {
+            let ((n0, t0), (n1, t1)) = (a?, b?);
+            (t1 > t0).then(|| n1.saturating_sub(n0) as f64 / ((t1 - t0) as f64 * 1e-9))
+        };
+        let bridge = st.last.map(|(s, _)| s);
+        let bridge_health = judge("bridge", "state", bridge.map(|s| s.wall_ns));
+        let bridge_json = bridge.map(|s| {
+            json!({
+                "instance": format!("{:016x}", s.header.producer_id),
+                "pid": s.pid,
+                "uptime_s": uptime_s(now, s.started_wall_ns),
+                "rate_hz": rate(st.first.map(|(f, _)| (f.header.seq, f.wall_ns)), Some((s.header.seq, s.wall_ns))),
+                "last_message_age_s": age_s(now, s.wall_ns),
+                "clock_s": s.header.stamp_ns as f64 * 1e-9,
+                "watchdog_stop": s.watchdog_stop != 0,
+                "watchdog_stops": s.watchdog_stops,
+                "object_q": (s.n_object > 0).then_some(s.object_q[0]),
+            })
+        });
+        let tracker = tr.last.map(|(s, _)| s);
+        let tracker_health = judge("lowlevel", "tracker statistics", tracker.map(|s| s.wall_ns));
+        let tracker_json = tracker.map(|s| {
+            let rejected: serde_json::Map<String, Value> = (1..s.rejected_by_reason.len())
+                .filter(|&i| s.rejected_by_reason[i] > 0)
+                .map(|i| (rejection_name(i as u32).to_string(), json!(s.rejected_by_reason[i])))
+                .collect();
+            json!({
+                "instance": format!("{:016x}", s.header.producer_id),
+                "pid": s.pid,
+                "uptime_s": uptime_s(now, s.started_wall_ns),
+                "rate_hz": rate(tr.first.map(|(f, _)| (f.ticks, f.wall_ns)), Some((s.ticks, s.wall_ns))),
+                "last_message_age_s": age_s(now, s.wall_ns),
+                "sched": if s.sched_fifo != 0 { "fifo" } else { "other" },
+                "ticks": s.ticks,
+                "missed_slots": s.overruns,
+                "lateness_us": {"p50": s.lateness_us[0], "p99": s.lateness_us[1], "p999": s.lateness_us[2], "max": s.lateness_us[3]},
+                "plan_age_ms": {"p50": s.plan_age_ms[0], "p99": s.plan_age_ms[1], "max": s.plan_age_ms[3]},
+                "safe_stops": s.safe_stops,
+                "in_safe_stop": s.in_safe_stop != 0,
+                "rejected_plans": s.rejected_plans,
+                "rejected_by_reason": rejected,
+                "max_velocity_ratio": s.max_velocity_ratio,
+            })
+        });
+        let task = ts.last.map(|(s, _)| s);
+        let controller_health = judge("controller", "task status", task.map(|s| s.wall_ns));
+        let planner = pl.last.map(|(s, _)| s);
+        let controller_json = task.map(|t| {
+            let planning = planner.filter(|p| age_s(now, p.wall_ns) <= stale);
+            json!({
+                "instance": format!("{:016x}", t.header.producer_id),
+                "pid": t.pid,
+                "uptime_s": uptime_s(now, t.started_wall_ns),
+                "last_message_age_s": age_s(now, t.wall_ns),
+                "planning": planning.is_some(),
+                "rate_hz": planning.and_then(|p| rate(pl.first.map(|(f, _)| (f.iterations, f.wall_ns)), Some((p.iterations, p.wall_ns)))),
+                "iteration_ms": planning.map(|p| p.iteration_ms),
+                "rollouts": planning.map(|p| p.rollouts),
+                "tasks_received": t.tasks_received,
+                "tasks_rejected": t.tasks_rejected,
+            })
+        });
+        let task_json = task.map(|t| {
+            json!({
+                "task_id": t.current.task_id,
+                "kind": if t.current.task_id == 0 { "none" } else { Task::kind_name(t.current.kind) },
+                "state": t.current.state().as_str(),
+                "reason": t.current.text(),
+                "phase": crate::task_cmd::phase_name(t.phase),
+                "elapsed_s": t.elapsed_s,
+                "position_error_m": t.position_error_m,
+                "orientation_error_rad": t.orientation_error_rad,
+                "object_q": t.object_q.is_finite().then_some(t.object_q),
+                "object_target": t.object_target.is_finite().then_some(t.object_target),
+                "last_event": (t.other.task_id != 0).then(|| json!({
+                    "task_id": t.other.task_id,
+                    "kind": Task::kind_name(t.other.kind),
+                    "state": t.other.state().as_str(),
+                    "reason": t.other.text(),
+                })),
+            })
+        });
+        let v = json!({
+            "prefix": prefix,
+            "healthy": down.is_empty(),
+            "processes": {
+                "bridge": {"health": bridge_health, "details": bridge_json},
+                "lowlevel": {"health": tracker_health, "details": tracker_json},
+                "controller": {"health": controller_health, "details": controller_json},
+            },
+            "task": task_json,
+            "problems": down,
+        });
+        (v, down)
+    }
+}
+
+/// One report: listens for `args.window`, then judges.
 fn report(args: &StatusArgs) -> Result<(Value, Vec<String>), String> {
-    let names = ServiceNames::new(&args.prefix);
     let node = ipc::node("status").map_err(|e| e.to_string())?;
-    let err = |e: ipc::IpcError| e.to_string();
-    let state_sub = ipc::latest_subscriber::<RobotState>(&node, &names.state()).map_err(err)?;
-    let tracker_sub =
-        ipc::latest_subscriber::<TrackerStats>(&node, &names.tracker_stats()).map_err(err)?;
-    let planner_sub =
-        ipc::latest_subscriber::<PlannerStats>(&node, &names.planner_stats()).map_err(err)?;
-    let task_sub =
-        ipc::latest_subscriber::<TaskStatus>(&node, &names.task_status()).map_err(err)?;
-    let (mut st, mut tr, mut pl, mut ts) = (
-        Seen::<RobotState>::default(),
-        Seen::<TrackerStats>::default(),
-        Seen::<PlannerStats>::default(),
-        Seen::<TaskStatus>::default(),
-    );
+    let mut obs = StackObserver::open(&node, &args.prefix)?;
     let window = Duration::from_secs_f64(args.window.clamp(0.1, 60.0));
     let start = Instant::now();
     while start.elapsed() < window {
-        let now = monotonic_ns();
-        if let Some(s) = ipc::take_latest(&state_sub) {
-            st.add(s, now);
-        }
-        if let Some(s) = ipc::take_latest(&tracker_sub) {
-            tr.add(s, now);
-        }
-        if let Some(s) = ipc::take_latest(&planner_sub) {
-            pl.add(s, now);
-        }
-        if let Some(s) = ipc::take_latest(&task_sub) {
-            ts.add(s, now);
-        }
+        obs.poll();
         std::thread::sleep(Duration::from_millis(2));
     }
-    let now = monotonic_ns();
-    let stale = args.stale_after;
-    let mut down = Vec::new();
-    let mut judge = |name: &str, what: &str, wall: Option<i64>| -> &'static str {
-        match wall {
-            None => {
-                down.push(format!(
-                    "{name}: missing (no {what} under prefix '{}')",
-                    args.prefix
-                ));
-                "missing"
-            }
-            Some(w) if age_s(now, w) > stale => {
-                down.push(format!(
-                    "{name}: stale (newest {what} {:.1} s old)",
-                    age_s(now, w)
-                ));
-                "stale"
-            }
-            Some(_) => "up",
-        }
-    };
-    // rates from the window's first and newest messages (sequence numbers, ticks, iterations)
-    let rate = |a: Option<(u64, i64)>, b: Option<(u64, i64)>| -> Option<f64> {
-        let ((n0, t0), (n1, t1)) = (a?, b?);
-        (t1 > t0).then(|| n1.saturating_sub(n0) as f64 / ((t1 - t0) as f64 * 1e-9))
-    };
-    let bridge = st.last.map(|(s, _)| s);
-    let bridge_health = judge("bridge", "state", bridge.map(|s| s.wall_ns));
-    let bridge_json = bridge.map(|s| {
-        json!({
-            "instance": format!("{:016x}", s.header.producer_id),
-            "pid": s.pid,
-            "uptime_s": uptime_s(now, s.started_wall_ns),
-            "rate_hz": rate(st.first.map(|(f, _)| (f.header.seq, f.wall_ns)), Some((s.header.seq, s.wall_ns))),
-            "last_message_age_s": age_s(now, s.wall_ns),
-            "clock_s": s.header.stamp_ns as f64 * 1e-9,
-            "watchdog_stop": s.watchdog_stop != 0,
-            "watchdog_stops": s.watchdog_stops,
-            "object_q": (s.n_object > 0).then_some(s.object_q[0]),
-        })
-    });
-    let tracker = tr.last.map(|(s, _)| s);
-    let tracker_health = judge("lowlevel", "tracker statistics", tracker.map(|s| s.wall_ns));
-    let tracker_json = tracker.map(|s| {
-        let rejected: serde_json::Map<String, Value> = (1..s.rejected_by_reason.len())
-            .filter(|&i| s.rejected_by_reason[i] > 0)
-            .map(|i| (rejection_name(i as u32).to_string(), json!(s.rejected_by_reason[i])))
-            .collect();
-        json!({
-            "instance": format!("{:016x}", s.header.producer_id),
-            "pid": s.pid,
-            "uptime_s": uptime_s(now, s.started_wall_ns),
-            "rate_hz": rate(tr.first.map(|(f, _)| (f.ticks, f.wall_ns)), Some((s.ticks, s.wall_ns))),
-            "last_message_age_s": age_s(now, s.wall_ns),
-            "sched": if s.sched_fifo != 0 { "fifo" } else { "other" },
-            "ticks": s.ticks,
-            "missed_slots": s.overruns,
-            "lateness_us": {"p50": s.lateness_us[0], "p99": s.lateness_us[1], "p999": s.lateness_us[2], "max": s.lateness_us[3]},
-            "plan_age_ms": {"p50": s.plan_age_ms[0], "p99": s.plan_age_ms[1], "max": s.plan_age_ms[3]},
-            "safe_stops": s.safe_stops,
-            "in_safe_stop": s.in_safe_stop != 0,
-            "rejected_plans": s.rejected_plans,
-            "rejected_by_reason": rejected,
-            "max_velocity_ratio": s.max_velocity_ratio,
-        })
-    });
-    let task = ts.last.map(|(s, _)| s);
-    let controller_health = judge("controller", "task status", task.map(|s| s.wall_ns));
-    let planner = pl.last.map(|(s, _)| s);
-    let controller_json = task.map(|t| {
-        let planning = planner.filter(|p| age_s(now, p.wall_ns) <= stale);
-        json!({
-            "instance": format!("{:016x}", t.header.producer_id),
-            "pid": t.pid,
-            "uptime_s": uptime_s(now, t.started_wall_ns),
-            "last_message_age_s": age_s(now, t.wall_ns),
-            "planning": planning.is_some(),
-            "rate_hz": planning.and_then(|p| rate(pl.first.map(|(f, _)| (f.iterations, f.wall_ns)), Some((p.iterations, p.wall_ns)))),
-            "iteration_ms": planning.map(|p| p.iteration_ms),
-            "rollouts": planning.map(|p| p.rollouts),
-            "tasks_received": t.tasks_received,
-            "tasks_rejected": t.tasks_rejected,
-        })
-    });
-    let task_json = task.map(|t| {
-        json!({
-            "task_id": t.current.task_id,
-            "kind": if t.current.task_id == 0 { "none" } else { Task::kind_name(t.current.kind) },
-            "state": t.current.state().as_str(),
-            "reason": t.current.text(),
-            "phase": crate::task_cmd::phase_name(t.phase),
-            "elapsed_s": t.elapsed_s,
-            "position_error_m": t.position_error_m,
-            "orientation_error_rad": t.orientation_error_rad,
-            "object_q": t.object_q.is_finite().then_some(t.object_q),
-            "object_target": t.object_target.is_finite().then_some(t.object_target),
-            "last_event": (t.other.task_id != 0).then(|| json!({
-                "task_id": t.other.task_id,
-                "kind": Task::kind_name(t.other.kind),
-                "state": t.other.state().as_str(),
-                "reason": t.other.text(),
-            })),
-        })
-    });
-    let v = json!({
-        "prefix": args.prefix,
-        "healthy": down.is_empty(),
-        "processes": {
-            "bridge": {"health": bridge_health, "details": bridge_json},
-            "lowlevel": {"health": tracker_health, "details": tracker_json},
-            "controller": {"health": controller_health, "details": controller_json},
-        },
-        "task": task_json,
-        "problems": down,
-    });
-    Ok((v, down))
+    Ok(obs.report(args.stale_after))
 }
 
 fn num(v: &Value, key: &str, digits: usize) -> String {

@@ -1,4 +1,4 @@
-//! Regression: in CI (session 8's submission) the ten-times-slower-planner fault test failed on
+//! Regression: in CI the ten-times-slower-planner fault test failed on
 //! `simbridge.max_measured_velocity_ratio <= 1`. The wrist (Panda link 7, its capsule 4 cm
 //! around joint 7's axis) struck the drawer's handle; rapier's contact impulses on it were
 //! 0.2-0.9 N s in one 1 ms step, and the world's joint 7, with only the link's own 5 g m^2 about

@@ -1,4 +1,4 @@
-//! Faults injected into the real processes on the simulated clock (issue 5): a planner killed
+//! Faults injected into the real processes on the simulated clock: a planner killed
 //! and restarted, a planner frozen with SIGSTOP and continued, a planner ten times slower, a
 //! tracker killed and restarted (the bridge's watchdog holds the robot meanwhile), a bridge
 //! killed and restarted (a new world, in which the tracker follows no plan of the old one).

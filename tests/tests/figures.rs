@@ -1,4 +1,4 @@
-//! The figures (issue 6): every `sim` run draws its PNGs from its recording, `pathwise plot`
+//! The figures: every `sim` run draws its PNGs from its recording, `pathwise plot`
 //! draws them again from a run folder, and `pathwise experiments --size reduced` runs the
 //! paper's evaluation end to end (real runs of the whole stack) into figures and tables.
 //! Figures are decoded and checked for drawn series, tables for measured numbers.

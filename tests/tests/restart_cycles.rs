@@ -1,4 +1,4 @@
-//! 100 kill -9 / restart cycles of each process of the stack (issue 5, item 4): every restart
+//! 100 kill -9 / restart cycles of each process of the stack: every restart
 //! reopens its services and publishes again, the processes that stay up do not grow, no
 //! iceoryx2 file is left behind. Alone in its test binary: it counts the files iceoryx2 keeps
 //! machine-wide, which a test running beside it would change.

@@ -1,4 +1,4 @@
-//! `--trace PATH` (issue 6): one Chrome/Perfetto trace of every process of a real run, each on
+//! `--trace PATH`: one Chrome/Perfetto trace of every process of a real run, each on
 //! its own named track, with the planner's stages inside its iterations, the tracker's ticks
 //! and the bridge's physics steps; and the report's end-to-end latency from a state to the
 //! command that used a plan computed from it.

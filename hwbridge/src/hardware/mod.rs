@@ -8,7 +8,7 @@ mod ros2_base;
 #[cfg(feature = "ros2")]
 pub mod ros2_msgs;
 #[cfg(feature = "ros2")]
-mod ros2_node;
+pub mod ros2_node;
 #[cfg(feature = "ros2")]
 mod ros2_object;
 mod royal_panda;

@@ -1,4 +1,4 @@
-//! `pathwise experiments`: the paper's evaluation regenerated on our stack (issue 6, item 4).
+//! `pathwise experiments`: the paper's evaluation regenerated on our stack.
 
 mod command;
 mod experiment;

@@ -1,5 +1,5 @@
 //! Success rate and time to success per object over seeds: `sim door --start-jitter` on every
-//! object of the catalogue (issue 4's protocol): the seed draws the base's start pose, up to
+//! object of the catalogue (the success protocol): the seed draws the base's start pose, up to
 //! 0.2 m and 0.3 rad off its nominal one, and the planner's noise.
 
 use super::experiment::{

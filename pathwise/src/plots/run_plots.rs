@@ -1,4 +1,4 @@
-//! The figures every `sim` run writes next to its report (issue 6, item 3):
+//! The figures every `sim` run writes next to its report:
 //! - `object_and_cost.png`: the object's configuration against its target, and the planner's
 //!   costs, over time;
 //! - `planner_rate.png`: the planner's wall-clock rate and its iterations per clock second;

@@ -142,12 +142,12 @@ pub struct ManipulationConfig {
     pub joint_limit_quadratic: f64,
     /// The joint-limit cost starts this far inside each arm joint's limits (rad or m), so
     /// that the samples see a limit coming (the elbow folding as a door swings towards the
-    /// robot) and move the base instead. Default 0.04. At 0.05 (session 6, before the contact
-    /// model's fixes) the shelf door succeeded in 3 of 10 jittered seeds instead of 6 at 0.15;
+    /// robot) and move the base instead. Default 0.04. With an earlier contact model, at 0.05
+    /// the shelf door succeeded in 3 of 10 jittered seeds instead of 6 at 0.15;
     /// at 0.15 the dishwasher flap hung at 1.49-1.52 rad with joints 2 and 6 at the band's
     /// edge in one run of 10, at 0.08 all 10 succeeded and the door's mean time to success
     /// was 23 s instead of 29. At 0.08 the flap still hung so (1.49-1.52 rad for the last
-    /// 36 s, one run in ten, sessions 9 and 10): the planner alone, replayed from that state on
+    /// 36 s, one run in ten, in two invocations): the planner alone, replayed from that state on
     /// its own model, holds the flap at 1.53-1.55 only, the samples that would push it further
     /// turning a joint into the band; at 0.04 ten jittered dishwasher runs all succeeded
     /// (24.1 s mean time to success, 26.6 at 0.08 with one failure), ten door runs too (29.2
@@ -159,7 +159,7 @@ pub struct ManipulationConfig {
     /// beyond it `reach_comfort_weight * (r - reach_comfort_m)^2`, no constant, so that the
     /// base follows the handle instead of the arm stretching towards `r_max`. Default 0.70.
     /// The flap's hangs came with the arm stretched: 0.73 and 0.76 m at the end of the two
-    /// failed dishwasher runs of sessions 10 and 11 (the base backed away 0.1-0.15 m as the
+    /// failed dishwasher runs of two invocations (the base backed away 0.1-0.15 m as the
     /// flap opened), 0.59-0.75 m in the 18 that succeeded, the slowest of them at 0.75.
     pub reach_comfort_m: f64,
     /// Weight of the comfortable reach (0: off). Default 300 (0.3 at 0.73 m): ten jittered
