@@ -524,3 +524,75 @@ fn status_json(s: &TaskStatus, task: &Task, state: Option<TaskState>) -> serde_j
         "target_quaternion": s.target_quaternion,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn client() -> Option<TaskClient> {
+        let node = ipc::node("task-cmd-test").ok()?;
+        let names = ServiceNames::new(&format!("task-cmd-test-{}", std::process::id()));
+        let c = TaskClient::open(&node, &names).ok()?;
+        std::mem::forget(node);
+        Some(c)
+    }
+
+    #[test]
+    fn numbers_parse_as_written_negative_ones_too() {
+        assert_eq!(floats::<3>("-0.3,0.2,-1e-2").unwrap(), [-0.3, 0.2, -0.01]);
+        assert!(floats::<3>("1,2").unwrap_err().contains("2 values"));
+        assert!(floats::<4>("1,2,x,4").unwrap_err().contains("'x'"));
+    }
+
+    #[test]
+    fn a_sequence_file_takes_reaches_and_objects_and_names_what_is_wrong() {
+        let Some(mut c) = client() else {
+            return;
+        };
+        let dir = std::env::temp_dir().join(format!("pw-seq-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("seq.toml");
+        std::fs::write(
+            &file,
+            "[[target]]\nposition = [0.7, 0.2, 0.6]\nrpy = [3.14159, 0, 0]\n\
+             [[target]]\nposition = [0.5, -0.2, 0.8]\nframe = \"base\"\ntimeout_s = 20\n\
+             [[target]]\nobject = \"drawer\"\ntarget = 0.4\n",
+        )
+        .unwrap();
+        let steps = read_sequence(&file, &mut c, None).unwrap();
+        assert_eq!(steps.len(), 3);
+        assert_eq!(steps[0].task.kind, Task::REACH);
+        assert_eq!(steps[0].task.timeout_s, 60.0);
+        assert_eq!(steps[1].task.frame, Task::FRAME_BASE);
+        assert_eq!(steps[1].task.timeout_s, 20.0);
+        assert_eq!(steps[2].task.kind, Task::MANIPULATE);
+        assert_eq!(steps[2].task.object(), Some("drawer"));
+        assert_eq!(steps[2].task.object_target, 0.4);
+        // each task its own id
+        assert!(steps[0].task.task_id != steps[1].task.task_id);
+        for (text, word) in [
+            ("[[target]]\nposition = [0.7, 0.2]\n", "position"),
+            ("[[target]]\nobject = \"fridge\"\n", "fridge"),
+            (
+                "[[target]]\nposition = [0.7, 0.2, 0.6]\nobject = \"door\"\n",
+                "one of the two",
+            ),
+            (
+                "[[target]]\nposition = [0.7, 0.2, 0.6]\nquat = [0, 0, 0, 3]\n",
+                "unit quaternion",
+            ),
+            (
+                "[[target]]\nobject = \"door\"\nrpy = [0, 0, 0]\n",
+                "object step",
+            ),
+            (
+                "[[target]]\nposition = [0.7, 0.2, 0.6]\ntimeout_s = -1\n",
+                "timeout",
+            ),
+        ] {
+            std::fs::write(&file, text).unwrap();
+            let e = read_sequence(&file, &mut c, None).err().unwrap_or_default();
+            assert!(e.contains(word) && e.contains("seq.toml"), "{word}: {e}");
+        }
+    }
+}

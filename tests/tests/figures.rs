@@ -43,6 +43,48 @@ fn assert_figure_with(path: &Path, min_blue: usize) -> (u32, u32) {
     (info.width, info.height)
 }
 
+/// Decodes the run's animation: one frame per 0.2 s of the run's `sim_seconds` (the
+/// recording's span, within two frames), each with the palette's robot blue drawn, and the
+/// last frame differs from the first where the robot moved.
+fn assert_animation(path: &Path, sim_seconds: f64) {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut dec = opts
+        .read_info(std::io::BufReader::new(file))
+        .unwrap_or_else(|e| panic!("{}: not a GIF: {e}", path.display()));
+    let mut frames: Vec<Vec<u8>> = Vec::new();
+    while let Some(frame) = dec.read_next_frame().unwrap() {
+        assert_eq!(frame.delay, 20, "{}: 0.2 s a frame", path.display());
+        let blue = frame
+            .buffer
+            .chunks(4)
+            .filter(|p| p[..3] == [40, 70, 160])
+            .count();
+        assert!(
+            blue > 100,
+            "{}: frame {} shows no robot",
+            path.display(),
+            frames.len()
+        );
+        frames.push(frame.buffer.to_vec());
+    }
+    let expected = sim_seconds / 0.2;
+    assert!(
+        (frames.len() as f64 - expected).abs() <= 2.0 + 1.0,
+        "{}: {} frames for {sim_seconds} s",
+        path.display(),
+        frames.len()
+    );
+    let (a, b) = (&frames[0], frames.last().unwrap());
+    let differ = a.chunks(4).zip(b.chunks(4)).filter(|(x, y)| x != y).count();
+    assert!(
+        differ > 500,
+        "{}: first and last frame differ in {differ} pixels",
+        path.display()
+    );
+}
+
 #[test]
 fn a_sim_run_draws_its_figures_and_pathwise_plot_draws_them_again() {
     let env = test_env!("figures-run");
@@ -64,10 +106,12 @@ fn a_sim_run_draws_its_figures_and_pathwise_plot_draws_them_again() {
             "object_and_cost.png",
             "planner_rate.png",
             "tracker_lateness.png",
-            "velocity_contributions.png"
+            "velocity_contributions.png",
+            "scene.gif"
         ]
     );
-    for p in &plots {
+    assert_animation(Path::new(&plots[4]), f(&r, "sim_seconds"));
+    for p in &plots[..4] {
         let (w, h) = assert_figure(Path::new(p));
         assert_eq!(w, 1100, "{p}");
         assert!(h >= 370, "{p}: {h} px high");
@@ -82,8 +126,9 @@ fn a_sim_run_draws_its_figures_and_pathwise_plot_draws_them_again() {
         Duration::from_secs(120),
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 4);
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 5);
     assert_figure(Path::new(&plots[1]));
+    assert_animation(Path::new(&plots[4]), f(&r, "sim_seconds"));
 
     // a folder that is no run folder: exit 2, naming the file it looked for
     let empty = env.path("empty");

@@ -2,8 +2,9 @@
 //! three processes started exactly as the installed units' `ExecStart` lines say (the bridge
 //! as `simbridge --clock realtime`, as the bridge unit's comment tells for bring-up without
 //! the robot), then driven only through `pathwise task` and `pathwise status`: a reach target
-//! is reached, the drawer opens, `task stop` brings the robot to rest, and `status` turns red
-//! when the tracker is killed and green again when it is restarted.
+//! is reached, the drawer opens, a reach from the hooked handle is reached, a flood of tasks
+//! stalls neither the planner nor the tracker, `task stop` brings the robot to rest, and
+//! `status` turns red when the tracker is killed and green again when it is restarted.
 
 use pathwise_shared::config::{object_catalogue, PathwiseConfig};
 use pathwise_shared::ipc;
@@ -221,7 +222,93 @@ fn the_installed_stack_reaches_opens_the_drawer_stops_and_reports_its_health() {
             <= 1.0
     );
 
-    // 3. stop while moving: the tracker's commands reach zero within its ramp time, the
+    // 3. a reach given while the finger is hooked on the drawer's handle: the hand leaves
+    //    the handle for the target, every command within its limits
+    let o = run(
+        &[
+            "task",
+            "--timeout",
+            "40",
+            "reach",
+            "--position",
+            "0.5,0.3,0.7",
+            "--frame",
+            "base",
+        ],
+        120,
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "reach from the handle: {}",
+        text(&o)
+    );
+    let v = wait_healthy("after the reach from the handle");
+    assert!(
+        v["processes"]["lowlevel"]["details"]["max_velocity_ratio"]
+            .as_f64()
+            .unwrap()
+            <= 1.0
+    );
+
+    // 4. a flood of tasks from a script: the planner goes on planning, the tracker ticking
+    let planner_sub =
+        ipc::latest_subscriber::<pathwise_shared::PlannerStats>(&node, &names.planner_stats())
+            .unwrap();
+    let tracker_sub =
+        ipc::latest_subscriber::<pathwise_shared::TrackerStats>(&node, &names.tracker_stats())
+            .unwrap();
+    let newest = |f: &dyn Fn() -> Option<(u64, u64)>| {
+        let until = Instant::now() + Duration::from_secs(5);
+        loop {
+            if let Some(x) = f() {
+                return x;
+            }
+            assert!(Instant::now() < until, "no statistics");
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    };
+    let counts = || {
+        let p = newest(&|| ipc::take_latest(&planner_sub).map(|p| (p.iterations, 0)));
+        let t = newest(&|| ipc::take_latest(&tracker_sub).map(|t| (t.ticks, 0)));
+        (p.0, t.0)
+    };
+    let (it0, ticks0) = counts();
+    let flood = ipc::task_publisher(&node, &names.task()).unwrap();
+    let start = Instant::now();
+    let mut sent = 0u64;
+    while start.elapsed() < Duration::from_secs(2) {
+        sent += 1;
+        let _ = flood.send_copy(pathwise_shared::Task {
+            header: pathwise_shared::Header::new(sent, 777, 0),
+            task_id: sent,
+            kind: pathwise_shared::Task::HOLD,
+            ..pathwise_shared::Task::default()
+        });
+        if sent.is_multiple_of(64) {
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+    let (it1, ticks1) = counts();
+    assert!(sent > 2000, "the flood sent only {sent} tasks");
+    assert!(
+        it1 > it0 + 20,
+        "the planner stalled under the flood: {it0} -> {it1} iterations"
+    );
+    assert!(
+        ticks1 > ticks0 + 1000,
+        "the tracker stalled: {ticks0} -> {ticks1} ticks"
+    );
+    drop(flood);
+    let v = wait_healthy("after the flood");
+    assert!(
+        v["processes"]["controller"]["details"]["tasks_received"]
+            .as_u64()
+            .unwrap()
+            > 10
+    );
+
+    // 5. stop while moving: the tracker's commands reach zero within its ramp time, the
     //    robot comes to rest, and the plans have ended
     let o = run(
         &[
@@ -298,7 +385,7 @@ fn the_installed_stack_reaches_opens_the_drawer_stops_and_reports_its_health() {
     assert_eq!(v["task"]["kind"], "stop");
     assert_eq!(v["processes"]["controller"]["details"]["planning"], false);
 
-    // 4. the tracker killed: status red, naming it; restarted: green
+    // 6. the tracker killed: status red, naming it; restarted: green
     stack.kill("lowlevel");
     std::thread::sleep(Duration::from_millis(1500));
     let o = run(&["status"], 30);

@@ -1,7 +1,9 @@
 //! The per-run figures of a run folder: drawn at the end of every `sim` run, and again by
 //! `pathwise plot RUN_DIR` (e.g. after changing the figures, or for a run of an older build).
 
+use super::run_animation::{render_animation, AnimationInputs};
 use super::run_plots::{render_run, RunPlotInputs};
+use super::run_series::RunSeries;
 use pathwise_lowlevel::runner::TrackerSummary;
 use pathwise_shared::config::PathwiseConfig;
 use pathwise_shared::model::SerialChain;
@@ -17,10 +19,10 @@ pub fn render_run_dir(
     tracker: Option<&TrackerSummary>,
 ) -> Result<Vec<PathBuf>, String> {
     let cfg = PathwiseConfig::load(config).map_err(|e| e.to_string())?;
-    let chain = cfg
-        .robot_description()
-        .ok()
-        .and_then(|d| SerialChain::new(&d, Some(&cfg.robot.root_link), &cfg.robot.tip_link).ok());
+    let desc = cfg.robot_description().ok();
+    let chain = desc
+        .as_ref()
+        .and_then(|d| SerialChain::new(d, Some(&cfg.robot.root_link), &cfg.robot.tip_link).ok());
     let (bins, meaning) = match tracker {
         Some(t) => (
             t.lateness_histogram_us
@@ -35,14 +37,27 @@ pub fn render_run_dir(
         ),
         None => (Vec::new(), "no tracker statistics"),
     };
-    render_run(&RunPlotInputs {
+    let recording = run_dir.join("recording.mcap");
+    let mut paths = render_run(&RunPlotInputs {
         out_dir: run_dir,
-        recording: &run_dir.join("recording.mcap"),
+        recording: &recording,
         lateness_bins: bins,
         lateness_meaning: meaning,
         object_target,
         chain: chain.as_ref(),
-    })
+    })?;
+    // the moving picture, from the same recording
+    if let (Some(desc), Some(chain)) = (&desc, &chain) {
+        let run = RunSeries::read(&recording)?;
+        let inputs = AnimationInputs {
+            desc,
+            chain,
+            object: object_target.map(|_| &cfg.sim.object),
+            object_target,
+        };
+        paths.push(render_animation(run_dir, &run, &inputs)?);
+    }
+    Ok(paths)
 }
 
 /// Arguments of `pathwise plot`.
