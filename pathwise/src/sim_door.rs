@@ -45,7 +45,7 @@ pub struct SimDoorArgs {
     #[arg(long, default_value_t = 0.3)]
     pub disturb_duration: f64,
     /// Start the base off its configured pose by up to 0.2 m in x and y and 0.3 rad in yaw,
-    /// drawn from the seed (the reliability test of the issue).
+    /// drawn from the seed (the success protocol of `experiments success`).
     #[arg(long)]
     pub start_jitter: bool,
     /// Simulated seconds the object must stay within tolerance before the run ends.

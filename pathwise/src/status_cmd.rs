@@ -267,6 +267,7 @@ fn report(args: &StatusArgs) -> Result<(Value, Vec<String>), String> {
 
 fn num(v: &Value, key: &str, digits: usize) -> String {
     match v.get(key).and_then(Value::as_f64) {
+        Some(x) if x.abs() < 0.5 * 10f64.powi(-(digits as i32)) => format!("{:.digits$}", 0.0),
         Some(x) => format!("{x:.digits$}"),
         None => "-".into(),
     }
@@ -311,12 +312,17 @@ fn print_table(v: &Value) {
     let t = &v["processes"]["lowlevel"]["details"];
     if t.is_object() {
         println!(
-            "  tracker: {} ticks ({}), lateness p99 {} us max {} us, missed slots {}, plan age p99 {} ms, safe stops {}{}, rejected plans {} {}, max velocity ratio {}",
+            "  tracker: {} ticks ({}), lateness p99 {} us max {} us, missed slots {}, plan age p99 {} ms, safe stops {}{}, rejected plans {}{}, max velocity ratio {}",
             t["ticks"], t["sched"].as_str().unwrap_or(""),
             num(&t["lateness_us"], "p99", 1), num(&t["lateness_us"], "max", 1),
             t["missed_slots"], num(&t["plan_age_ms"], "p99", 1), t["safe_stops"],
             if t["in_safe_stop"].as_bool() == Some(true) { " (at rest, no plan)" } else { "" },
-            t["rejected_plans"], t["rejected_by_reason"], num(t, "max_velocity_ratio", 2)
+            t["rejected_plans"],
+            match t["rejected_by_reason"].as_object() {
+                Some(m) if !m.is_empty() => format!(" {}", t["rejected_by_reason"]),
+                _ => String::new(),
+            },
+            num(t, "max_velocity_ratio", 2)
         );
     }
     let b = &v["processes"]["bridge"]["details"];
@@ -350,18 +356,34 @@ fn print_table(v: &Value) {
     }
     let k = &v["task"];
     if k.is_object() {
-        println!(
-            "  task: {} {} {} ({}), {} s, phase {}, {} m / {} rad from target, object {}",
-            k["task_id"],
-            k["kind"].as_str().unwrap_or(""),
-            k["state"].as_str().unwrap_or(""),
-            k["reason"].as_str().unwrap_or(""),
-            num(k, "elapsed_s", 1),
-            k["phase"].as_str().unwrap_or(""),
-            num(k, "position_error_m", 3),
-            num(k, "orientation_error_rad", 3),
-            num(k, "object_q", 3)
-        );
+        let kind = k["kind"].as_str().unwrap_or("none");
+        if kind == "none" {
+            println!("  task: none given yet");
+        } else {
+            let detail = match kind {
+                "open" => format!(
+                    ", phase {}, object {} (target {}), tip {} m from the tracked frame",
+                    k["phase"].as_str().unwrap_or(""),
+                    num(k, "object_q", 3),
+                    num(k, "object_target", 3),
+                    num(k, "position_error_m", 3)
+                ),
+                "reach" | "hold" => format!(
+                    ", {} m / {} rad from the target",
+                    num(k, "position_error_m", 3),
+                    num(k, "orientation_error_rad", 3)
+                ),
+                _ => String::new(),
+            };
+            println!(
+                "  task: {} {} {} ({}), accepted {} s ago{detail}",
+                k["task_id"],
+                kind,
+                k["state"].as_str().unwrap_or(""),
+                k["reason"].as_str().unwrap_or(""),
+                num(k, "elapsed_s", 1),
+            );
+        }
         if let Some(e) = k.get("last_event").filter(|e| e.is_object()) {
             println!(
                 "  last event: task {} {} {}: {}",

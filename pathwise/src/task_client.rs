@@ -37,12 +37,14 @@ impl TaskClient {
         let publisher = ipc::task_publisher(node, &names.task()).map_err(|e| e.to_string())?;
         let status_sub = ipc::latest_subscriber::<TaskStatus>(node, &names.task_status())
             .map_err(|e| e.to_string())?;
+        let producer = ipc::new_producer_id();
         Ok(Self {
             publisher,
             status_sub,
-            producer: ipc::new_producer_id(),
+            producer,
             seq: 0,
-            next_id: 1,
+            // ids that tell one sender's tasks from another's in logs and messages
+            next_id: 1 + (producer >> 40) % 9_000 * 100,
             newest: None,
         })
     }

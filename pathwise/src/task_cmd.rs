@@ -477,7 +477,7 @@ pub fn progress_line(s: &TaskStatus) -> String {
         line += &format!(
             ", phase {}, object {:.3} (target {:.3}), tip {:.3} m from the tracked frame",
             phase_name(s.phase),
-            s.object_q,
+            tidy(s.object_q),
             s.object_target,
             s.position_error_m
         );
@@ -487,10 +487,19 @@ pub fn progress_line(s: &TaskStatus) -> String {
             s.position_error_m, s.orientation_error_rad
         );
         if s.object_q.is_finite() {
-            line += &format!(", object {:.3}", s.object_q);
+            line += &format!(", object {:.3}", tidy(s.object_q));
         }
     }
     line
+}
+
+/// `x`, with a magnitude below the printed precision shown as zero (no "-0.000").
+pub fn tidy(x: f64) -> f64 {
+    if x.abs() < 5e-4 {
+        0.0
+    } else {
+        x
+    }
 }
 
 /// Name of a manipulation phase code.

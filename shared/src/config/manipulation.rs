@@ -164,8 +164,8 @@ pub struct ManipulationConfig {
     pub reach_comfort_m: f64,
     /// Weight of the comfortable reach (0: off). Default 300 (0.3 at 0.73 m): ten jittered
     /// dishwasher runs and ten door runs all succeeded (26.5 s and 28.6 s mean time to
-    /// success; 24.1 and 29.2 at 0), and the 50 runs all succeeded where the same
-    /// build at 0 had one flap hang of 50.
+    /// success; 24.1 and 29.2 at 0), and the 50 runs of the success protocol all succeeded
+    /// where the same build at 0 had one flap hang of 50.
     pub reach_comfort_weight: f64,
     /// Posture: weight of the squared distance of the arm's joints from the robot's start
     /// configuration (`robot.start_q`), which keeps the redundant arm out of contorted
