@@ -138,7 +138,16 @@ pub fn latest_subscriber<T: ZeroCopySend + Debug + Copy + 'static>(
     node: &Node<Ipc>,
     name: &str,
 ) -> Result<LatestSubscriber<T>, IpcError> {
-    let factory = service::<T>(node, name, 1)?;
+    subscriber_among::<T>(node, name, 1)
+}
+
+/// A newest-value subscriber of a service with up to `max_publishers` publishers.
+fn subscriber_among<T: ZeroCopySend + Debug + Copy + 'static>(
+    node: &Node<Ipc>,
+    name: &str,
+    max_publishers: usize,
+) -> Result<LatestSubscriber<T>, IpcError> {
+    let factory = service::<T>(node, name, max_publishers)?;
     factory
         .subscriber_builder()
         .create()
@@ -217,12 +226,5 @@ pub fn task_subscriber(
     node: &Node<Ipc>,
     name: &str,
 ) -> Result<LatestSubscriber<crate::Task>, IpcError> {
-    let factory = service::<crate::Task>(node, name, TASK_PUBLISHERS)?;
-    factory
-        .subscriber_builder()
-        .create()
-        .map_err(|e| IpcError::Port {
-            service: name.to_string(),
-            reason: format!("{e:?}"),
-        })
+    subscriber_among::<crate::Task>(node, name, TASK_PUBLISHERS)
 }

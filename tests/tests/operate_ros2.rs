@@ -7,7 +7,7 @@
 
 use nalgebra::{Isometry3, Quaternion as NQuaternion, Translation3, UnitQuaternion};
 use pathwise::ros2::messages::{
-    DiagnosticArray, Header, JointState, Point, Pose, PoseStamped, Quaternion, TfMessage, Time,
+    pose_stamped as goal, DiagnosticArray, JointState, PoseStamped, TfMessage,
 };
 use pathwise_hwbridge::hardware::ros2_node::{node, topic};
 use pathwise_shared::config::PathwiseConfig;
@@ -31,28 +31,6 @@ impl Drop for Procs {
         for c in self.0.iter_mut() {
             let _ = c.wait();
         }
-    }
-}
-
-fn goal(frame: &str, p: [f64; 3], q: [f64; 4]) -> PoseStamped {
-    PoseStamped {
-        header: Header {
-            stamp: Time::default(),
-            frame_id: frame.into(),
-        },
-        pose: Pose {
-            position: Point {
-                x: p[0],
-                y: p[1],
-                z: p[2],
-            },
-            orientation: Quaternion {
-                x: q[0],
-                y: q[1],
-                z: q[2],
-                w: q[3],
-            },
-        },
     }
 }
 

@@ -493,27 +493,7 @@ fn diagnostics(observer: &StackObserver, goals: &Goals, stamp: Time) -> Diagnost
 mod tests {
     use super::*;
 
-    fn goal(frame: &str, p: [f64; 3], q: [f64; 4]) -> PoseStamped {
-        PoseStamped {
-            header: Header {
-                stamp: Time::default(),
-                frame_id: frame.into(),
-            },
-            pose: Pose {
-                position: Point {
-                    x: p[0],
-                    y: p[1],
-                    z: p[2],
-                },
-                orientation: Quaternion {
-                    x: q[0],
-                    y: q[1],
-                    z: q[2],
-                    w: q[3],
-                },
-            },
-        }
-    }
+    use crate::ros2::messages::pose_stamped as goal;
 
     #[test]
     fn goals_in_an_unknown_frame_or_with_bad_values_are_refused() {

@@ -100,3 +100,24 @@ pub struct DiagnosticArray {
     /// One status per part.
     pub status: Vec<DiagnosticStatus>,
 }
+
+/// A `PoseStamped` of `position` and the (x, y, z, w) `quaternion` in `frame`, stamped zero.
+pub fn pose_stamped(frame: &str, position: [f64; 3], quaternion: [f64; 4]) -> PoseStamped {
+    let [x, y, z] = position;
+    let [qx, qy, qz, qw] = quaternion;
+    PoseStamped {
+        header: Header {
+            stamp: Time::default(),
+            frame_id: frame.into(),
+        },
+        pose: Pose {
+            position: Point { x, y, z },
+            orientation: Quaternion {
+                x: qx,
+                y: qy,
+                z: qz,
+                w: qw,
+            },
+        },
+    }
+}
