@@ -101,15 +101,6 @@ struct DoorObserver {
     timeline: Vec<[f64; 22]>,
 }
 
-fn phase_name(code: u32) -> &'static str {
-    match code {
-        1 => "approach",
-        2 => "insert",
-        3 => "manipulate",
-        _ => "none",
-    }
-}
-
 impl DoorObserver {
     fn publish_task(&mut self, t: f64) {
         // repeated now and then, as an operator's launcher would: a restarted controller
@@ -133,7 +124,8 @@ impl Observer for DoorObserver {
         if let Some(p) = ipc::take_latest(&self.stats_sub) {
             if p.phase != self.phase {
                 self.phase = p.phase;
-                self.phases.push((self.last_t, phase_name(p.phase)));
+                self.phases
+                    .push((self.last_t, crate::task_cmd::phase_name(p.phase)));
                 if p.phase >= 2 {
                     if let Some(d) = self.disturbance.as_mut().filter(|d| d.regrasp_s.is_none()) {
                         if d.knocked_off {

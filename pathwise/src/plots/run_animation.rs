@@ -8,7 +8,8 @@
 //! (the `gif` crate, no quantiser), a few milliseconds a frame.
 
 use super::run_series::{RunSeries, StateSample};
-use pathwise_shared::config::{ObjectConfig, ObjectKind};
+use pathwise_controller::manipulation::ObjectModel;
+use pathwise_shared::config::ObjectConfig;
 use pathwise_shared::model::{CollisionShape, RobotDescription, SerialChain};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -55,18 +56,10 @@ pub struct AnimationInputs<'a> {
     pub object_target: Option<f64>,
 }
 
-fn moved(o: &ObjectConfig, q: f64, p: [f64; 3]) -> [f64; 3] {
-    let origin = o.joint_position;
-    let a = o.axis();
-    match o.kind {
-        ObjectKind::Prismatic => [p[0] + a[0] * q, p[1] + a[1] * q, p[2] + a[2] * q],
-        ObjectKind::Revolute => {
-            let v = nalgebra::Vector3::new(p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]);
-            let axis = nalgebra::Unit::new_normalize(nalgebra::Vector3::new(a[0], a[1], a[2]));
-            let r = nalgebra::UnitQuaternion::from_axis_angle(&axis, q) * v;
-            [origin[0] + r.x, origin[1] + r.y, origin[2] + r.z]
-        }
-    }
+/// A point of the object's moving part at configuration zero, moved to configuration `q`
+/// (the planner's object model).
+fn moved(o: &ObjectModel, q: f64, p: [f64; 3]) -> [f64; 3] {
+    o.motion(q).apply(&p)
 }
 
 fn box_corners(centre: [f64; 3], size: [f64; 3]) -> [[f64; 3]; 8] {
@@ -133,6 +126,7 @@ fn scene_at(
     });
     let (panel, handle) = match inputs.object {
         Some(o) if s.object_q.is_finite() => {
+            let model = ObjectModel::from(o);
             let centre = |off: [f64; 3]| {
                 [
                     o.joint_position[0] + off[0],
@@ -140,8 +134,8 @@ fn scene_at(
                     o.joint_position[2] + off[2],
                 ]
             };
-            let panel =
-                box_corners(centre(o.panel_offset), o.panel_size).map(|p| moved(o, s.object_q, p));
+            let panel = box_corners(centre(o.panel_offset), o.panel_size)
+                .map(|p| moved(&model, s.object_q, p));
             // the handle's long side
             let h = o.handle_size;
             let k = (0..3).max_by(|&a, &b| h[a].total_cmp(&h[b])).unwrap_or(2);
@@ -151,7 +145,7 @@ fn scene_at(
             b[k] += h[k] / 2.0;
             (
                 Some(panel),
-                Some([moved(o, s.object_q, a), moved(o, s.object_q, b)]),
+                Some([moved(&model, s.object_q, a), moved(&model, s.object_q, b)]),
             )
         }
         _ => (None, None),

@@ -18,11 +18,11 @@ use super::messages::{
 };
 use crate::status_cmd::StackObserver;
 use crate::task_client::{TaskClient, TaskView};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use nalgebra::Isometry3;
 use pathwise_hwbridge::hardware::ros2_node::{node, topic};
 use pathwise_shared::config::{config_path, PathwiseConfig};
 use pathwise_shared::ipc;
-use pathwise_shared::model::{JointKind, JointSpec, RobotDescription, SerialChain};
+use pathwise_shared::model::{joint_motion, JointSpec, RobotDescription, SerialChain};
 use pathwise_shared::services::{ServiceNames, DEFAULT_PREFIX};
 use pathwise_shared::{Plan, Task};
 use std::path::PathBuf;
@@ -56,18 +56,7 @@ pub struct Ros2Args {
 
 /// The parent-to-child transform of `j` at joint value `q`.
 fn joint_transform(j: &JointSpec, q: f64) -> Isometry3<f64> {
-    let motion = match j.kind {
-        JointKind::Revolute | JointKind::Continuous => Isometry3::from_parts(
-            Translation3::identity(),
-            UnitQuaternion::from_axis_angle(&j.axis, q),
-        ),
-        JointKind::Prismatic => Isometry3::from_parts(
-            Translation3::from(j.axis.into_inner() * q),
-            UnitQuaternion::identity(),
-        ),
-        _ => Isometry3::identity(),
-    };
-    j.origin * motion
+    j.origin * joint_motion(j.kind, &j.axis, q)
 }
 
 fn ros_transform(t: &Isometry3<f64>) -> Transform {

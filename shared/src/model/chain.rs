@@ -114,16 +114,9 @@ impl SerialChain {
     }
 
     fn motion(e: &ChainElement, q: &[f64]) -> Isometry3<f64> {
-        match (e.kind, e.dof) {
-            (JointKind::Revolute | JointKind::Continuous, Some(i)) => Isometry3::from_parts(
-                Translation3::identity(),
-                UnitQuaternion::from_axis_angle(&e.axis, q[i]),
-            ),
-            (JointKind::Prismatic, Some(i)) => Isometry3::from_parts(
-                Translation3::from(e.axis.into_inner() * q[i]),
-                UnitQuaternion::identity(),
-            ),
-            _ => Isometry3::identity(),
+        match e.dof {
+            Some(i) => joint_motion(e.kind, &e.axis, q[i]),
+            None => Isometry3::identity(),
         }
     }
 
@@ -176,5 +169,21 @@ impl SerialChain {
     /// True if every entry of `q` is within its joint's position limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
         q.iter().zip(&self.limits).all(|(q, l)| l.contains(*q))
+    }
+}
+
+/// The motion of a joint of `kind` about or along `axis` at joint value `q` (identity for a
+/// fixed joint), in the joint frame.
+pub fn joint_motion(kind: JointKind, axis: &Unit<Vector3<f64>>, q: f64) -> Isometry3<f64> {
+    match kind {
+        JointKind::Revolute | JointKind::Continuous => Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(axis, q),
+        ),
+        JointKind::Prismatic => Isometry3::from_parts(
+            Translation3::from(axis.into_inner() * q),
+            UnitQuaternion::identity(),
+        ),
+        _ => Isometry3::identity(),
     }
 }

@@ -6,7 +6,7 @@ mod chain;
 mod description;
 mod error;
 
-pub use chain::{ChainElement, SerialChain};
+pub use chain::{joint_motion, ChainElement, SerialChain};
 pub use description::{
     resolve_package_uri, CollisionShape, JointKind, JointLimits, JointSpec, LinkSpec,
     RobotDescription,
