@@ -17,6 +17,10 @@ pub enum BenchCommand {
     /// A full planner iteration (sample, roll out, weigh, update, filter) of a model, from a
     /// representative start state; prints one JSON line.
     Rollouts(RolloutBenchArgs),
+    /// What a live viewer costs: the drawer task on the realtime clock without a live
+    /// server, with a viewer that reads, with one that never reads; the planner's rate and
+    /// the tracker's lateness of each.
+    Live(crate::bench_live::LiveBenchArgs),
     /// Burn one core (load generator for the tracker benchmark).
     #[command(hide = true)]
     Load {
@@ -94,6 +98,7 @@ pub fn run(cmd: &BenchCommand) -> Result<i32, String> {
         }
         BenchCommand::Tracker(a) => tracker(a),
         BenchCommand::Rollouts(a) => rollouts(a),
+        BenchCommand::Live(a) => crate::bench_live::run(a),
     }
 }
 
@@ -197,6 +202,7 @@ fn tracker(a: &TrackerBenchArgs) -> Result<i32, String> {
         bridge_extra: Vec::new(),
         trace: None,
         hardware_arm: None,
+        live: None,
     };
     let controller = vec![
         "plan".into(),

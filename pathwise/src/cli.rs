@@ -26,6 +26,9 @@ pub enum Commands {
     Task(crate::task_cmd::TaskArgs),
     /// Health of a running stack: each process, the tracker, the planner, the task.
     Status(crate::status_cmd::StatusArgs),
+    /// A running stack in Foxglove, live (WebSocket): the robot and the object in 3D, the
+    /// optimal path, states and statistics; optionally recorded to MCAP.
+    View(crate::view_cmd::ViewArgs),
     /// The stack on ROS 2: /joint_states, /tf, the planner's path, /diagnostics out, goal
     /// poses in (build with `--features ros2`).
     #[cfg(feature = "ros2")]
@@ -122,6 +125,11 @@ pub struct SimCommon {
     /// ticks, physics steps — to this file (one track per process; open in ui.perfetto.dev).
     #[arg(long)]
     pub trace: Option<PathBuf>,
+    /// Serve the run live over the Foxglove WebSocket protocol (the recording's channels: the
+    /// robot and the object in 3D, the optimal path, states and statistics) at HOST:PORT;
+    /// without a value 127.0.0.1:8765. Port 0 picks a free one (printed at start).
+    #[arg(long, value_name = "ADDRESS", num_args = 0..=1, default_missing_value = crate::scene::DEFAULT_ADDRESS)]
+    pub live: Option<String>,
 }
 
 impl SimCommon {
@@ -165,6 +173,7 @@ impl SimCommon {
             bridge_extra: Vec::new(),
             trace: self.trace.clone(),
             hardware_arm: None,
+            live: self.live.clone(),
         })
     }
 

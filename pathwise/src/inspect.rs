@@ -16,7 +16,7 @@ pub struct InspectArgs {
     #[arg(long)]
     pub root: Option<String>,
     /// Joint positions of the chain's actuated joints, comma-separated (default: zeros).
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub q: Option<Vec<f64>>,
     /// Print JSON instead of text.
     #[arg(long)]

@@ -5,6 +5,7 @@
 //! reports, publishes scripted plans, inspects robot descriptions, benchmarks.
 
 pub mod bench;
+pub mod bench_live;
 pub mod cli;
 pub mod experiments;
 pub mod faults;
@@ -17,6 +18,7 @@ pub mod recording;
 pub mod report;
 #[cfg(feature = "ros2")]
 pub mod ros2;
+pub mod scene;
 pub mod sim_cycles;
 pub mod sim_door;
 pub mod sim_reach;
@@ -27,6 +29,7 @@ pub mod supervisor;
 pub mod task_client;
 pub mod task_cmd;
 pub mod trace;
+pub mod view_cmd;
 
 use clap::Parser;
 use cli::{Cli, Commands, PlanCommand, RobotCommand, SimCommand};
@@ -96,6 +99,13 @@ pub fn main_entry() -> ! {
             Ok(c) => c,
             Err(e) => {
                 eprintln!("status: error: {e}");
+                2
+            }
+        },
+        Commands::View(a) => match view_cmd::run(a) {
+            Ok(c) => c,
+            Err(e) => {
+                eprintln!("view: error: {e}");
                 2
             }
         },

@@ -3,6 +3,7 @@
 
 use crate::faults::{Fault, FaultKind};
 use crate::recording::Recording;
+use crate::scene::{LiveServer, RobotFrames, SceneLog};
 use crate::supervisor::Role;
 use pathwise_lowlevel::runner::TrackerSummary;
 use pathwise_shared::clock::ClockMode;
@@ -45,6 +46,9 @@ pub struct StackOptions {
     /// Run hwbridge against the arm at this FCI address instead of simbridge (realtime
     /// clock only).
     pub hardware_arm: Option<String>,
+    /// Serve the run's channels live over the Foxglove WebSocket protocol at this
+    /// `HOST:PORT` (`--live`).
+    pub live: Option<String>,
 }
 
 /// Observes the run, one state sample at a time (the launcher samples the newest state).
@@ -77,7 +81,7 @@ pub struct StackOutcome {
     /// Plans seen by the launcher and their distinct producers.
     pub plans_seen: u64,
     /// The run's MCAP recording and the messages in it.
-    pub recording: (PathBuf, u32),
+    pub recording: (PathBuf, u64),
     /// Faults as injected.
     pub faults: Vec<Fault>,
     /// Stopped by Ctrl-C.
@@ -92,6 +96,19 @@ pub struct StackOutcome {
     pub leftover_services: Vec<String>,
     /// The configuration file every process read (`None`: the defaults).
     pub config: Option<PathBuf>,
+}
+
+/// The scene log of a run with the configuration `config` (the defaults when `None`).
+fn scene_log(config: Option<&Path>) -> Result<SceneLog, String> {
+    let cfg = pathwise_shared::config::PathwiseConfig::load(config).map_err(|e| e.to_string())?;
+    let desc = cfg.robot_description().map_err(|e| e.to_string())?;
+    let chain = pathwise_shared::model::SerialChain::new(
+        &desc,
+        Some(&cfg.robot.root_link),
+        &cfg.robot.tip_link,
+    )
+    .map_err(|e| e.to_string())?;
+    SceneLog::new(RobotFrames::new(desc, chain), cfg.sim.object.clone())
 }
 
 fn common_args(role: &str, o: &StackOptions) -> Vec<String> {
@@ -164,7 +181,19 @@ pub fn run_stack(
         ipc::latest_subscriber(&node, &names.tracker_stats()).map_err(|e| e.to_string())?;
     let planner_sub: LatestSubscriber<PlannerStats> =
         ipc::latest_subscriber(&node, &names.planner_stats()).map_err(|e| e.to_string())?;
-    let mut recording = Recording::create(&o.run_dir.join("recording.mcap"))?;
+    let mut scene = scene_log(o.config.as_deref())?;
+    let recording = Recording::create(&o.run_dir.join("recording.mcap"), &scene)?;
+    let live = match &o.live {
+        Some(address) => {
+            let server = LiveServer::start(scene.context(), address, "pathwise sim")?;
+            eprintln!(
+                "live: ws://{} (Foxglove: Open connection -> Foxglove WebSocket)",
+                server.address()
+            );
+            Some(server)
+        }
+        None => None,
+    };
     let interrupted = Arc::new(AtomicBool::new(false));
     for sig in [libc::SIGINT, libc::SIGTERM] {
         let _ = signal_hook_register(sig, Arc::clone(&interrupted));
@@ -206,19 +235,19 @@ pub fn run_stack(
         }
         if let Some(p) = ipc::take_latest(&plan_sub) {
             plans_seen += 1;
-            recording.plan(&p);
+            scene.plan(&p);
             plan = Some(p);
         }
         if let Some(s) = ipc::take_latest(&stats_sub) {
             if s.header != stats.header {
-                recording.tracker_stats(&s);
+                scene.tracker_stats(&s);
             }
             stats = s;
         }
         if let Some(s) = ipc::take_latest(&planner_sub) {
             if s.header != last_planner_header {
                 last_planner_header = s.header;
-                recording.planner_stats(&s);
+                scene.planner_stats(&s);
             }
         }
         if let Some(s) = ipc::take_latest(&state_sub) {
@@ -226,7 +255,7 @@ pub fn run_stack(
                 last_header = s.header;
                 let t = *t0.get_or_insert(s.header.stamp_ns);
                 t_s = (s.header.stamp_ns - t) as f64 * 1e-9;
-                recording.state(&s);
+                scene.state(&s);
                 observer.observe(t_s, &s, plan.as_ref());
             }
         }
@@ -234,7 +263,7 @@ pub fn run_stack(
         if let (Some(c), Some(t)) = (ipc::take_latest(&cmd_sub), t0) {
             if c.header != last_command_header {
                 last_command_header = c.header;
-                recording.command(&c);
+                scene.command(&c);
             }
             observer.observe_command((c.header.stamp_ns - t) as f64 * 1e-9, &c);
         }
@@ -321,7 +350,8 @@ pub fn run_stack(
         r.stop(Duration::from_secs(3));
     }
     drop((state_sub, plan_sub, cmd_sub, stats_sub, planner_sub, node));
-    let recording = recording.finish()?;
+    drop(live);
+    let recording = (recording.finish()?, scene.messages());
     if let Some(out) = &o.trace {
         match crate::trace::merge(&o.run_dir, &[bridge_name, "lowlevel", "controller"], out) {
             Ok(n) => tracing::info!("trace: {n} events in {}", out.display()),

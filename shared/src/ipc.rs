@@ -183,13 +183,24 @@ pub fn new_producer_id() -> u64 {
     (x ^ (x >> 31)).max(1)
 }
 
-/// Names of the services that still exist under `prefix` (after a clean shutdown: none).
+/// Names of the services that still exist under `prefix` and that no other live process
+/// holds: after a clean shutdown of a stack, none. A service an observer still reads (`pathwise
+/// view`, `status --watch`, the ROS 2 process) is that observer's, not a leak; one left by a
+/// process that died is.
 pub fn services_under(prefix: &str) -> Vec<String> {
+    use iceoryx2::node::{NodeState, NodeView};
     use iceoryx2::service::Service as _;
+    let me = std::process::id() as i64;
     let mut out = Vec::new();
     let _ = Ipc::list(Config::global_config(), |details| {
         let name = details.static_details.name().as_str().to_string();
-        if name.starts_with(prefix) {
+        let held_by_peer = details.dynamic_details.as_ref().is_some_and(|d| {
+            d.nodes.iter().any(|n| match n {
+                NodeState::Alive(v) => v.id().pid::<Ipc>().map_or(true, |p| p.value() as i64 != me),
+                _ => false,
+            })
+        });
+        if name.starts_with(prefix) && !held_by_peer {
             out.push(name);
         }
         CallbackProgression::Continue

@@ -33,7 +33,8 @@ fn inspects_a_foreign_description_and_computes_its_tip_pose() {
     let env = test_env!("inspect");
     let urdf = env.path("two-link.urdf");
     std::fs::write(&urdf, FOREIGN).unwrap();
-    let (a, b) = (0.7f64, -0.4f64);
+    // negative values as they are written (`--q -0.7,-0.4`, no `=`)
+    let (a, b) = (-0.7f64, -0.4f64);
     let q = format!("{a},{b}");
     let o = env.run(
         &[

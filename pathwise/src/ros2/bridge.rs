@@ -16,13 +16,14 @@ use super::messages::{
     DiagnosticArray, DiagnosticStatus, Header, JointState, KeyValue, Path, Point, Pose,
     PoseStamped, Quaternion, TfMessage, Time, Transform, TransformStamped, Vector3,
 };
+use crate::scene::RobotFrames;
 use crate::status_cmd::StackObserver;
 use crate::task_client::{TaskClient, TaskView};
 use nalgebra::Isometry3;
 use pathwise_hwbridge::hardware::ros2_node::{node, topic};
 use pathwise_shared::config::{config_path, PathwiseConfig};
 use pathwise_shared::ipc;
-use pathwise_shared::model::{joint_motion, JointSpec, RobotDescription, SerialChain};
+use pathwise_shared::model::{RobotDescription, SerialChain};
 use pathwise_shared::services::{ServiceNames, DEFAULT_PREFIX};
 use pathwise_shared::{Plan, Task};
 use std::path::PathBuf;
@@ -54,11 +55,7 @@ pub struct Ros2Args {
     pub goal_timeout: f64,
 }
 
-/// The parent-to-child transform of `j` at joint value `q`.
-fn joint_transform(j: &JointSpec, q: f64) -> Isometry3<f64> {
-    j.origin * joint_motion(j.kind, &j.axis, q)
-}
-
+/// A pose as a ROS transform.
 fn ros_transform(t: &Isometry3<f64>) -> Transform {
     let (p, r) = (t.translation.vector, t.rotation);
     Transform {
@@ -235,10 +232,11 @@ pub fn run(args: &Ros2Args) -> Result<i32, String> {
     let mut last_diag = Instant::now() - Duration::from_secs(2);
     let mut goals = Goals::default();
     let n = chain.dof();
-    let mut q_chain = vec![0.0; n];
     // systemd (Type=notify): ready once a state from the bridge came in, watchdog per loop
     let mut notifier = pathwise_shared::sd_notify::Notifier::from_env();
-    let mut poses = Vec::with_capacity(chain.elements.len());
+    let joint_names = chain.joint_names.clone();
+    let mut frames = RobotFrames::new(desc, chain);
+    let mut tips = Vec::new();
     while !stop.load(Ordering::Relaxed) {
         next += period;
         if let Some(w) = next.checked_duration_since(Instant::now()) {
@@ -262,30 +260,20 @@ pub fn run(args: &Ros2Args) -> Result<i32, String> {
                     stamp,
                     frame_id: String::new(),
                 },
-                name: chain.joint_names[..k].to_vec(),
+                name: joint_names[..k].to_vec(),
                 position: s.q[..k].to_vec(),
                 velocity: s.qdot[..k].to_vec(),
                 effort: s.effort[..k].to_vec(),
             });
-            let transforms = desc
-                .joints
-                .iter()
-                .map(|j| {
-                    let q = chain
-                        .joint_names
-                        .iter()
-                        .position(|name| *name == j.name)
-                        .filter(|&i| i < k)
-                        .map(|i| s.q[i])
-                        .unwrap_or(0.0);
-                    TransformStamped {
-                        header: Header {
-                            stamp,
-                            frame_id: j.parent.clone(),
-                        },
-                        child_frame_id: j.child.clone(),
-                        transform: ros_transform(&joint_transform(j, q)),
-                    }
+            let transforms = frames
+                .joint_transforms(&s.q[..k])
+                .map(|(j, t)| TransformStamped {
+                    header: Header {
+                        stamp,
+                        frame_id: j.parent.clone(),
+                    },
+                    child_frame_id: j.child.clone(),
+                    transform: ros_transform(&t),
                 })
                 .collect();
             let _ = tf_pub.publish(TfMessage { transforms });
@@ -293,37 +281,25 @@ pub fn run(args: &Ros2Args) -> Result<i32, String> {
         // the optimal path, at most 10 times a second
         if let (Some(p), Some(s)) = (ipc::take_latest(&plan_sub), state) {
             let id = (p.header.producer_id, p.header.seq);
-            if last_plan != Some(id)
-                && last_path.elapsed() > Duration::from_millis(100)
-                && p.n_dof as usize == n
-                && s.n_dof as usize == n
-                && (p.n_knots as usize) <= pathwise_shared::MAX_KNOTS
-            {
+            if last_plan != Some(id) && last_path.elapsed() > Duration::from_millis(100) {
                 last_plan = Some(id);
                 last_path = Instant::now();
-                q_chain.copy_from_slice(&s.q[..n]);
-                let dt = p.dt_ns as f64 * 1e-9;
-                let mut path = Path {
-                    header: Header {
-                        stamp,
-                        frame_id: root.clone(),
-                    },
-                    poses: Vec::with_capacity(p.n_knots as usize + 1),
+                let k = (s.n_dof as usize).min(s.q.len());
+                frames.optimal_tip_path(&s.q[..k], &p, &mut tips);
+                let header = Header {
+                    stamp,
+                    frame_id: root.clone(),
                 };
-                for k in 0..=p.n_knots as usize {
-                    chain.link_poses(&q_chain, &mut poses);
-                    if let Some(tip) = poses.last() {
-                        path.poses.push(PoseStamped {
-                            header: path.header.clone(),
+                let path = Path {
+                    poses: tips
+                        .iter()
+                        .map(|tip| PoseStamped {
+                            header: header.clone(),
                             pose: ros_pose(tip),
-                        });
-                    }
-                    if k < p.n_knots as usize {
-                        for (qj, u) in q_chain.iter_mut().zip(p.knot(k)) {
-                            *qj += u * dt;
-                        }
-                    }
-                }
+                        })
+                        .collect(),
+                    header,
+                };
                 let _ = path_pub.publish(path);
             }
         }

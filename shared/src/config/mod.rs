@@ -13,7 +13,7 @@ mod task;
 pub use error::ConfigError;
 pub use hardware::{BaseDriverKind, HardwareConfig};
 pub use manipulation::{HandShapeKind, ManipulationConfig, ManipulationModelKind};
-pub use object::{object_catalogue, ObjectConfig, ObjectKind, OBJECTS_TOML};
+pub use object::{object_catalogue, ObjectConfig, ObjectKind, ObjectPart, OBJECTS_TOML};
 pub use planner::{KinematicConfig, MppiParams, ParamsError, ReachConfig};
 pub use sections::{RobotConfig, SimConfig, SimModel, TrackerConfig};
 pub use task::TaskConfig;

@@ -96,7 +96,61 @@ impl Default for ObjectConfig {
     }
 }
 
+/// One box of an object's moving part.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectPart {
+    /// What it is: "panel", "handle" or "standoff".
+    pub name: &'static str,
+    /// Centre relative to the joint origin, in world axes at configuration zero (m).
+    pub offset: [f64; 3],
+    /// Full extents (m).
+    pub size: [f64; 3],
+}
+
 impl ObjectConfig {
+    /// The boxes of the moving part: the panel, the handle bar and, when the bar stands off
+    /// the panel's face by more than its own thickness, a standoff at each end of its long
+    /// axis bridging the gap (2 cm along the bar). The simulated world's colliders and the
+    /// viewers' scene are these boxes.
+    pub fn parts(&self) -> Vec<ObjectPart> {
+        let (po, ps, ho, hs) = (
+            self.panel_offset,
+            self.panel_size,
+            self.handle_offset,
+            self.handle_size,
+        );
+        let mut parts = vec![
+            ObjectPart {
+                name: "panel",
+                offset: po,
+                size: ps,
+            },
+            ObjectPart {
+                name: "handle",
+                offset: ho,
+                size: hs,
+            },
+        ];
+        let face_x = po[0] - ps[0] / 2.0 * (ho[0] - po[0]).signum();
+        let gap = (ho[0] - face_x).abs();
+        let long = if hs[1] > hs[2] { 1 } else { 2 };
+        if gap > hs[0] {
+            for end in [-1.0, 1.0] {
+                let mut offset = ho;
+                offset[0] = (ho[0] + face_x) / 2.0;
+                offset[long] += end * (hs[long] / 2.0 - 0.01).max(0.0);
+                let mut size = [gap, hs[1], hs[2]];
+                size[long] = 0.02;
+                parts.push(ObjectPart {
+                    name: "standoff",
+                    offset,
+                    size,
+                });
+            }
+        }
+        parts
+    }
+
     /// The unit joint axis.
     pub fn axis(&self) -> [f64; 3] {
         unit(self.joint_axis)

@@ -5,6 +5,7 @@
 mod chain;
 mod description;
 mod error;
+mod urdf_writer;
 
 pub use chain::{joint_motion, ChainElement, SerialChain};
 pub use description::{

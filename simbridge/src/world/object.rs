@@ -36,63 +36,33 @@ impl ObjectSim {
                 .can_sleep(false),
         );
         let groups = InteractionGroups::new(OBJECT_GROUP, ROBOT_GROUP, InteractionTestMode::And);
-        let half =
-            |s: [f64; 3]| Vector::new(s[0] as f32 / 2.0, s[1] as f32 / 2.0, s[2] as f32 / 2.0);
-        let at = |o: [f64; 3]| Vector::new(o[0] as f32, o[1] as f32, o[2] as f32);
         let volume: f64 = cfg.panel_size.iter().product();
-        let panel_collider = world.insert_collider(
-            ColliderBuilder::cuboid(
-                half(cfg.panel_size).x,
-                half(cfg.panel_size).y,
-                half(cfg.panel_size).z,
-            )
-            .translation(at(cfg.panel_offset))
-            .density((cfg.panel_mass / volume) as f32)
-            .collision_groups(groups),
-            Some(panel),
-        );
-        // The handle: a bar standing off the panel's face, held by a standoff at each end.
-        let h = half(cfg.handle_size);
-        let handle = world.insert_collider(
-            ColliderBuilder::cuboid(h.x, h.y, h.z)
-                .translation(at(cfg.handle_offset))
-                .density(0.0)
-                .collision_groups(groups),
-            Some(panel),
-        );
-        let mut colliders = vec![panel_collider, handle];
-        let face_x = cfg.panel_offset[0]
-            - cfg.panel_size[0] / 2.0 * (cfg.handle_offset[0] - cfg.panel_offset[0]).signum();
-        let gap = (cfg.handle_offset[0] - face_x).abs() as f32;
-        // the standoffs sit at the ends of the bar's long axis
-        let long = if cfg.handle_size[1] > cfg.handle_size[2] {
-            1
-        } else {
-            2
-        };
-        if gap > h.x * 2.0 {
-            for end in [-1.0f32, 1.0] {
-                let mut c = at(cfg.handle_offset);
-                c.x = ((cfg.handle_offset[0] + face_x) / 2.0) as f32;
-                let mut ext = Vector::new(gap / 2.0, h.y, h.z);
-                if long == 1 {
-                    c.y += end * (h.y - 0.01).max(0.0);
-                    ext.y = 0.01;
-                } else {
-                    c.z += end * (h.z - 0.01).max(0.0);
-                    ext.z = 0.01;
-                }
-                colliders.push(
-                    world.insert_collider(
-                        ColliderBuilder::cuboid(ext.x, ext.y, ext.z)
-                            .translation(c)
-                            .density(0.0)
-                            .collision_groups(groups),
-                        Some(panel),
-                    ),
-                );
+        let mut colliders = Vec::new();
+        let mut collider_parts = Vec::new();
+        let mut handle = None;
+        // the panel carries the mass; the handle bar and its standoffs none
+        for part in cfg.parts() {
+            let [hx, hy, hz] = part.size.map(|s| s as f32 / 2.0);
+            let density = if part.name == "panel" {
+                (cfg.panel_mass / volume) as f32
+            } else {
+                0.0
+            };
+            let o = part.offset;
+            let c = world.insert_collider(
+                ColliderBuilder::cuboid(hx, hy, hz)
+                    .translation(Vector::new(o[0] as f32, o[1] as f32, o[2] as f32))
+                    .density(density)
+                    .collision_groups(groups),
+                Some(panel),
+            );
+            if part.name == "handle" {
+                handle = Some(c);
             }
+            colliders.push(c);
+            collider_parts.push(part.name);
         }
+        let handle = handle.expect("an object has a handle");
         let axis = nalgebra::Vector3::from(cfg.joint_axis);
         let align = Pose::from_rotation(x_to(&axis));
         let (mask, ax) = match cfg.kind {
@@ -111,8 +81,6 @@ impl ObjectSim {
         for d in mb.damping_mut().iter_mut() {
             *d = cfg.damping as f32;
         }
-        let mut collider_parts = vec!["panel", "handle"];
-        collider_parts.resize(colliders.len(), "standoff");
         Self {
             config: cfg.clone(),
             panel,
