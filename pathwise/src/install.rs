@@ -7,7 +7,7 @@ use pathwise_shared::config::{PathwiseConfig, OBJECTS_TOML};
 use std::path::{Path, PathBuf};
 
 /// The units, as committed (`deploy/systemd/`).
-const UNITS: [(&str, &str); 5] = [
+const UNITS: [(&str, &str); 6] = [
     (
         "pathwise.target",
         include_str!("../../deploy/systemd/pathwise.target"),
@@ -27,6 +27,10 @@ const UNITS: [(&str, &str); 5] = [
     (
         "pathwise-ros2.service",
         include_str!("../../deploy/systemd/pathwise-ros2.service"),
+    ),
+    (
+        "pathwise-view.service",
+        include_str!("../../deploy/systemd/pathwise-view.service"),
     ),
 ];
 

@@ -77,6 +77,8 @@ pub fn run(args: &ViewArgs) -> Result<i32, String> {
         args.prefix
     );
     let stop = pathwise_shared::rt::termination_flag();
+    // systemd (Type=notify): ready once a state from the bridge came in, watchdog per loop
+    let mut notifier = pathwise_shared::sd_notify::Notifier::from_env();
     let started = Instant::now();
     let mut seen_state = false;
     let mut last = (
@@ -89,6 +91,9 @@ pub fn run(args: &ViewArgs) -> Result<i32, String> {
     while !stop.load(Ordering::Relaxed) {
         if let Some(s) = ipc::take_latest(&state_sub).filter(|s| s.header != last.0) {
             last.0 = s.header;
+            if !seen_state {
+                notifier.ready("serving the stack in Foxglove");
+            }
             seen_state = true;
             scene.state(&s);
         }
@@ -115,6 +120,7 @@ pub fn run(args: &ViewArgs) -> Result<i32, String> {
             );
             return Ok(1);
         }
+        notifier.watchdog();
         // the state at 1 kHz is logged at most at 200 Hz: sampling at 500 Hz sees each slot
         std::thread::sleep(Duration::from_millis(2));
     }

@@ -4,8 +4,13 @@
 //! the robot), then driven only through `pathwise task` and `pathwise status`: a reach target
 //! is reached, the drawer opens, a reach from the hooked handle is reached, a flood of tasks
 //! stalls neither the planner nor the tracker, `task stop` brings the robot to rest, and
-//! `status` turns red when the tracker is killed and green again when it is restarted.
+//! `status` turns red when the tracker is killed and green again when it is restarted. The
+//! installed view unit serves the stack in Foxglove meanwhile: transforms, and the drawer of
+//! the installed configuration.
 
+use foxglove::messages::{FrameTransforms, SceneUpdate};
+use foxglove::Decode;
+use pathwise::scene::LiveClient;
 use pathwise_shared::config::{object_catalogue, PathwiseConfig};
 use pathwise_shared::ipc;
 use pathwise_shared::services::ServiceNames;
@@ -163,6 +168,48 @@ fn the_installed_stack_reaches_opens_the_drawer_stops_and_reports_its_health() {
     let v = wait_healthy("start");
     assert_eq!(v["processes"]["lowlevel"]["health"], "up");
     assert_eq!(v["task"]["kind"], "none");
+    // the installed view unit, on a port of its own
+    let mut view = exec_start(&units.join("pathwise-view.service"));
+    assert!(view.contains(&prefix), "{view:?}");
+    view.extend(["--address".into(), "127.0.0.1:0".into()]);
+    let view_log = env.path("view.log");
+    stack.start("view", &view, &view_log);
+    let until = Instant::now() + Duration::from_secs(30);
+    let address = loop {
+        let log = std::fs::read_to_string(&view_log).unwrap_or_default();
+        if let Some(rest) = log.split("view: ws://").nth(1) {
+            break rest.split_whitespace().next().unwrap().to_string();
+        }
+        assert!(Instant::now() < until, "view printed no address: {log}");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut viewer = LiveClient::connect(&address, Duration::from_secs(20)).unwrap();
+    viewer
+        .subscribe(&["/tf", "/scene"], Duration::from_secs(20))
+        .unwrap();
+    let (mut transforms, mut drawer) = (0, false);
+    let until = Instant::now() + Duration::from_secs(30);
+    while (transforms < 10 || !drawer) && Instant::now() < until {
+        let Some(m) = viewer.next_message(Duration::from_secs(1)).unwrap() else {
+            continue;
+        };
+        if m.topic == "/tf" {
+            let tf = FrameTransforms::decode(m.payload.as_slice()).unwrap();
+            assert!(tf
+                .transforms
+                .iter()
+                .any(|t| t.child_frame_id == "panda_hand"));
+            transforms += 1;
+        } else {
+            let scene = SceneUpdate::decode(m.payload.as_slice()).unwrap();
+            drawer |= scene.entities.iter().any(|e| e.id == "object/drawer");
+        }
+    }
+    assert!(
+        transforms >= 10 && drawer,
+        "view: {transforms} transforms, drawer {drawer}"
+    );
+    drop(viewer);
     // a test-side view of the physical world: state and the tracker's commands
     let node = ipc::node("operate-test").unwrap();
     let names = ServiceNames::new(&prefix);
