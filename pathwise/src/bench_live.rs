@@ -4,6 +4,7 @@
 //! then never reads (its socket fills, the server drops its backlog). Per way: the planner's
 //! rate and iteration time and the tracker's wake-up lateness (medians over the repeats).
 
+use crate::experiments::median;
 use crate::scene::{LiveClient, SUBPROTOCOL};
 use serde_json::{json, Value};
 use std::net::TcpListener;
@@ -114,15 +115,6 @@ fn run_once(a: &LiveBenchArgs, viewer: Viewer, dir: &Path) -> Result<(Value, u64
     Ok((v, received.load(Ordering::Relaxed)))
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 /// Runs the benchmark; prints one JSON object.
 pub fn run(a: &LiveBenchArgs) -> Result<i32, String> {
     if !(a.seconds.is_finite() && (2.0..=600.0).contains(&a.seconds)) {
@@ -152,7 +144,10 @@ pub fn run(a: &LiveBenchArgs) -> Result<i32, String> {
     };
     let mut result = serde_json::Map::new();
     for (k, &w) in ways.iter().enumerate() {
-        let m = |path: &[&str]| median(runs[k].iter().map(|(r, _)| num(r, path)).collect());
+        let m = |path: &[&str]| {
+            let v: Vec<f64> = runs[k].iter().map(|(r, _)| num(r, path)).collect();
+            median(&v)
+        };
         result.insert(
             w.name().into(),
             json!({
@@ -162,7 +157,7 @@ pub fn run(a: &LiveBenchArgs) -> Result<i32, String> {
                 "tracker_lateness_us_p99": m(&["lowlevel", "lateness_us", "p99"]),
                 "tracker_lateness_us_max": m(&["lowlevel", "lateness_us", "max"]),
                 "tracker_overruns": m(&["lowlevel", "overruns"]),
-                "viewer_messages_received": median(runs[k].iter().map(|(_, n)| *n as f64).collect()),
+                "viewer_messages_received": median(&runs[k].iter().map(|(_, n)| *n as f64).collect::<Vec<_>>()),
             }),
         );
     }

@@ -101,14 +101,7 @@ pub struct StackOutcome {
 /// The scene log of a run with the configuration `config` (the defaults when `None`).
 fn scene_log(config: Option<&Path>) -> Result<SceneLog, String> {
     let cfg = pathwise_shared::config::PathwiseConfig::load(config).map_err(|e| e.to_string())?;
-    let desc = cfg.robot_description().map_err(|e| e.to_string())?;
-    let chain = pathwise_shared::model::SerialChain::new(
-        &desc,
-        Some(&cfg.robot.root_link),
-        &cfg.robot.tip_link,
-    )
-    .map_err(|e| e.to_string())?;
-    SceneLog::new(RobotFrames::new(desc, chain), cfg.sim.object.clone())
+    SceneLog::new(RobotFrames::from_config(&cfg)?, cfg.sim.object.clone())
 }
 
 fn common_args(role: &str, o: &StackOptions) -> Vec<String> {

@@ -267,8 +267,7 @@ fn report(args: &StatusArgs) -> Result<(Value, Vec<String>), String> {
 
 fn num(v: &Value, key: &str, digits: usize) -> String {
     match v.get(key).and_then(Value::as_f64) {
-        Some(x) if x.abs() < 0.5 * 10f64.powi(-(digits as i32)) => format!("{:.digits$}", 0.0),
-        Some(x) => format!("{x:.digits$}"),
+        Some(x) => format!("{:.digits$}", crate::task_cmd::tidy(x, digits)),
         None => "-".into(),
     }
 }

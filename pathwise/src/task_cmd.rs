@@ -477,7 +477,7 @@ pub fn progress_line(s: &TaskStatus) -> String {
         line += &format!(
             ", phase {}, object {:.3} (target {:.3}), tip {:.3} m from the tracked frame",
             phase_name(s.phase),
-            tidy(s.object_q),
+            tidy(s.object_q, 3),
             s.object_target,
             s.position_error_m
         );
@@ -487,15 +487,16 @@ pub fn progress_line(s: &TaskStatus) -> String {
             s.position_error_m, s.orientation_error_rad
         );
         if s.object_q.is_finite() {
-            line += &format!(", object {:.3}", tidy(s.object_q));
+            line += &format!(", object {:.3}", tidy(s.object_q, 3));
         }
     }
     line
 }
 
-/// `x`, with a magnitude below the printed precision shown as zero (no "-0.000").
-pub fn tidy(x: f64) -> f64 {
-    if x.abs() < 5e-4 {
+/// `x`, with a magnitude below the precision of `digits` decimals shown as zero (no
+/// "-0.000").
+pub fn tidy(x: f64, digits: usize) -> f64 {
+    if x.abs() < 0.5 * 10f64.powi(-(digits as i32)) {
         0.0
     } else {
         x

@@ -11,7 +11,6 @@ use crate::recording::Recording;
 use crate::scene::{LiveServer, RobotFrames, SceneLog, DEFAULT_ADDRESS};
 use pathwise_shared::config::{config_path, PathwiseConfig};
 use pathwise_shared::ipc;
-use pathwise_shared::model::SerialChain;
 use pathwise_shared::services::{ServiceNames, DEFAULT_PREFIX};
 use pathwise_shared::{Command, Plan, PlannerStats, RobotState, TrackerStats};
 use std::path::PathBuf;
@@ -47,10 +46,7 @@ pub fn run(args: &ViewArgs) -> Result<i32, String> {
     }
     let cfg = PathwiseConfig::load(config_path(args.config.clone()).as_deref())
         .map_err(|e| e.to_string())?;
-    let desc = cfg.robot_description().map_err(|e| e.to_string())?;
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
-        .map_err(|e| e.to_string())?;
-    let mut scene = SceneLog::new(RobotFrames::new(desc, chain), cfg.sim.object.clone())?;
+    let mut scene = SceneLog::new(RobotFrames::from_config(&cfg)?, cfg.sim.object.clone())?;
     // a viewer gives way to everything else on the robot PC
     // SAFETY: setpriority only reads its arguments
     if unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, 10) } != 0 {
@@ -81,36 +77,25 @@ pub fn run(args: &ViewArgs) -> Result<i32, String> {
     let mut notifier = pathwise_shared::sd_notify::Notifier::from_env();
     let started = Instant::now();
     let mut seen_state = false;
-    let mut last = (
-        pathwise_shared::Header::default(),
-        pathwise_shared::Header::default(),
-        pathwise_shared::Header::default(),
-        pathwise_shared::Header::default(),
-        pathwise_shared::Header::default(),
-    );
     while !stop.load(Ordering::Relaxed) {
-        if let Some(s) = ipc::take_latest(&state_sub).filter(|s| s.header != last.0) {
-            last.0 = s.header;
+        // each sample is taken once: what arrived since the last pass, the newest of it
+        if let Some(s) = ipc::take_latest(&state_sub) {
             if !seen_state {
                 notifier.ready("serving the stack in Foxglove");
             }
             seen_state = true;
             scene.state(&s);
         }
-        if let Some(p) = ipc::take_latest(&plan_sub).filter(|p| p.header != last.1) {
-            last.1 = p.header;
+        if let Some(p) = ipc::take_latest(&plan_sub) {
             scene.plan(&p);
         }
-        if let Some(c) = ipc::take_latest(&cmd_sub).filter(|c| c.header != last.2) {
-            last.2 = c.header;
+        if let Some(c) = ipc::take_latest(&cmd_sub) {
             scene.command(&c);
         }
-        if let Some(s) = ipc::take_latest(&tracker_sub).filter(|s| s.header != last.3) {
-            last.3 = s.header;
+        if let Some(s) = ipc::take_latest(&tracker_sub) {
             scene.tracker_stats(&s);
         }
-        if let Some(s) = ipc::take_latest(&planner_sub).filter(|s| s.header != last.4) {
-            last.4 = s.header;
+        if let Some(s) = ipc::take_latest(&planner_sub) {
             scene.planner_stats(&s);
         }
         if !seen_state && started.elapsed().as_secs_f64() > args.wait {

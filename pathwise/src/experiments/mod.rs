@@ -14,4 +14,5 @@ mod table;
 pub use command::{all, run, ExperimentsArgs};
 pub use experiment::{Experiment, ExperimentOutput, FinishedRun, PlannedRun, Size};
 pub use runner::{RunResult, RunSpec, RunTask};
+pub use stats::median;
 pub use table::Table;

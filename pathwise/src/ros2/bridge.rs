@@ -23,7 +23,6 @@ use nalgebra::Isometry3;
 use pathwise_hwbridge::hardware::ros2_node::{node, topic};
 use pathwise_shared::config::{config_path, PathwiseConfig};
 use pathwise_shared::ipc;
-use pathwise_shared::model::{RobotDescription, SerialChain};
 use pathwise_shared::services::{ServiceNames, DEFAULT_PREFIX};
 use pathwise_shared::{Plan, Task};
 use std::path::PathBuf;
@@ -155,15 +154,13 @@ pub fn run(args: &Ros2Args) -> Result<i32, String> {
     }
     let cfg = PathwiseConfig::load(config_path(args.config.clone()).as_deref())
         .map_err(|e| e.to_string())?;
-    let desc: RobotDescription = cfg.robot_description().map_err(|e| e.to_string())?;
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
-        .map_err(|e| e.to_string())?;
-    let root = chain.root.clone();
+    let mut frames = RobotFrames::from_config(&cfg)?;
+    let root = frames.root().to_string();
     let base_frame = cfg
         .robot
         .velocity_joints
         .last()
-        .and_then(|j| desc.joint(j))
+        .and_then(|j| frames.desc.joint(j))
         .map(|j| j.child.clone())
         .unwrap_or_else(|| root.clone());
     let world_frames = [root.as_str(), args.world_frame.as_str()];
@@ -217,7 +214,7 @@ pub fn run(args: &Ros2Args) -> Result<i32, String> {
         .map_err(|x| e(&x))?;
     tracing::info!(
         "ros2: {} joints, frames from '{root}', goals in '{}' or '{base_frame}' on {}, stack '{}'",
-        chain.dof(),
+        frames.chain.dof(),
         args.world_frame,
         t("goal_pose"),
         args.prefix
@@ -231,11 +228,10 @@ pub fn run(args: &Ros2Args) -> Result<i32, String> {
     let mut last_path = Instant::now() - Duration::from_secs(1);
     let mut last_diag = Instant::now() - Duration::from_secs(2);
     let mut goals = Goals::default();
-    let n = chain.dof();
+    let n = frames.chain.dof();
     // systemd (Type=notify): ready once a state from the bridge came in, watchdog per loop
     let mut notifier = pathwise_shared::sd_notify::Notifier::from_env();
-    let joint_names = chain.joint_names.clone();
-    let mut frames = RobotFrames::new(desc, chain);
+    let joint_names = frames.chain.joint_names.clone();
     let mut tips = Vec::new();
     while !stop.load(Ordering::Relaxed) {
         next += period;

@@ -5,7 +5,7 @@
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
 use pathwise_controller::manipulation::ObjectModel;
-use pathwise_shared::config::ObjectConfig;
+use pathwise_shared::config::{ObjectConfig, PathwiseConfig};
 use pathwise_shared::model::{joint_motion, JointSpec, RobotDescription, SerialChain};
 use pathwise_shared::{Plan, MAX_KNOTS};
 
@@ -41,6 +41,15 @@ impl RobotFrames {
             poses: Vec::new(),
             q: vec![0.0; n],
         }
+    }
+
+    /// The robot of `cfg`: its description (URDF or the shipped RoyalPanda, on its base) and
+    /// the chain from `robot.root_link` to `robot.tip_link`, as every process builds them.
+    pub fn from_config(cfg: &PathwiseConfig) -> Result<Self, String> {
+        let desc = cfg.robot_description().map_err(|e| e.to_string())?;
+        let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
+            .map_err(|e| e.to_string())?;
+        Ok(Self::new(desc, chain))
     }
 
     /// The world frame: the chain's root link.

@@ -150,7 +150,7 @@ impl SceneLog {
 
     fn json(&mut self, topic: usize, t_ns: i64, v: &Value) {
         let data = serde_json::to_vec(v).expect("serialises");
-        self.json[topic].log_with_meta(&data, PartialMetadata::with_log_time(t_ns.max(0) as u64));
+        self.json[topic].log_with_meta(&data, Self::meta(t_ns));
         self.messages += 1;
     }
 
