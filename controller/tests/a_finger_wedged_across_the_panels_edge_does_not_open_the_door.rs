@@ -24,14 +24,13 @@ use pathwise_controller::manipulation::{
     capsule_capsule, inverse_kinematics, Capsule, ManipulationState, MAX_HAND_CAPSULES,
 };
 use pathwise_controller::model::Dynamics;
-use pathwise_shared::model::SerialChain;
 
 #[test]
 fn a_finger_wedged_across_the_panels_edge_does_not_open_the_door() {
     let oq = 1.3;
     let (cfg, mut m, q) = scene::setup_at("door", oq);
     let desc = cfg.robot_description().unwrap();
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link).unwrap();
+    let chain = cfg.robot_chain(&desc).unwrap();
     let motion = m.object.motion(oq);
     let panel = m.panel_at(&motion);
     let half = panel.half;

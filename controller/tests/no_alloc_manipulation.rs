@@ -8,7 +8,6 @@ use pathwise_controller::manipulation::{in_contact_configuration, ManipulationCo
 use pathwise_controller::mppi::Mppi;
 use pathwise_controller::process::ManipulationProblem;
 use pathwise_shared::config::PathwiseConfig;
-use pathwise_shared::model::SerialChain;
 
 mod common;
 
@@ -20,9 +19,9 @@ static A: common::Counting = common::Counting;
 fn a_manipulation_iteration_allocates_nothing_after_warm_up() {
     let cfg = PathwiseConfig::default();
     let desc = cfg.robot_description().unwrap();
-    let robot = KinematicManipulator::holonomic(&desc, &cfg.kinematic).unwrap();
+    let robot = KinematicManipulator::new(&desc, &cfg.robot).unwrap();
     let model = ManipulationProblem::reduced_model(&cfg, &desc, robot.clone()).unwrap();
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link).unwrap();
+    let chain = cfg.robot_chain(&desc).unwrap();
     let q = in_contact_configuration(&chain, &cfg.robot.start_q, &model.object, 0.4).unwrap();
     let x0 = model.state(robot.state([q[0], q[1], q[2]], &q[3..]), 0.4, 0.0);
     let mut cost = ManipulationCost::new(

@@ -17,11 +17,7 @@ fuzz_target!(|data: &[u8]| {
     };
     // what it accepted is a configuration the processes start from
     if let Ok(desc) = cfg.robot_description() {
-        if let Ok(chain) = pathwise_shared::model::SerialChain::new(
-            &desc,
-            Some(&cfg.robot.root_link),
-            &cfg.robot.tip_link,
-        ) {
+        if let Ok(chain) = cfg.robot_chain(&desc) {
             let _ = pathwise_lowlevel::tracker::TrackerParams::from_config(&cfg, &chain, file);
         }
     }

@@ -7,7 +7,6 @@
 use libfuzzer_sys::fuzz_target;
 use pathwise_lowlevel::tracker::{TickInput, Tracker, TrackerParams};
 use pathwise_shared::config::PathwiseConfig;
-use pathwise_shared::model::SerialChain;
 use pathwise_shared::{Command, Header, Plan, RobotState, MAX_DOF, MAX_KNOTS};
 use std::sync::OnceLock;
 
@@ -16,8 +15,7 @@ fn params() -> &'static TrackerParams {
     P.get_or_init(|| {
         let cfg = PathwiseConfig::default();
         let desc = cfg.robot_description().expect("built-in robot");
-        let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
-            .expect("built-in chain");
+        let chain = cfg.robot_chain(&desc).expect("built-in chain");
         TrackerParams::from_config(&cfg, &chain, std::path::Path::new("default")).unwrap()
     })
 }

@@ -117,7 +117,7 @@ pub fn run(args: &HwbridgeArgs) -> Result<HwbridgeSummary, HwbridgeError> {
         .into());
     }
     let desc = cfg.robot_description()?;
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)?;
+    let chain = cfg.robot_chain(&desc)?;
     let n = chain.dof();
     let mut velocity_joint = [false; MAX_DOF];
     for (j, name) in chain.joint_names.iter().enumerate() {

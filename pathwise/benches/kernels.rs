@@ -14,14 +14,12 @@ use pathwise_controller::manipulation::RapierManipulation;
 use pathwise_controller::model::Dynamics;
 use pathwise_controller::mppi::{adaptive_weights, momentum_update, SavitzkyGolay};
 use pathwise_shared::config::{HandShapeKind, PathwiseConfig};
-use pathwise_shared::model::SerialChain;
 use std::hint::black_box;
 
 fn forward_kinematics(c: &mut Criterion) {
     let cfg = PathwiseConfig::default();
     let desc = cfg.robot_description().expect("the shipped robot");
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
-        .expect("the shipped chain");
+    let chain = cfg.robot_chain(&desc).expect("the shipped chain");
     let q = cfg.robot.start_q.clone();
     let mut g = c.benchmark_group("fk");
     g.bench_function("urdf_chain_10dof_pose", |b| {

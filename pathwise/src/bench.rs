@@ -267,7 +267,12 @@ pub fn reach_problem() -> Result<ReachProblem, String> {
     )
     .map_err(|e| err(&e))?;
     let desc = cfg.robot_description().map_err(|e| err(&e))?;
-    let model = KinematicManipulator::new(&desc, &cfg.kinematic).map_err(|e| err(&e))?;
+    let model = KinematicManipulator::with_base(
+        &desc,
+        &cfg.robot,
+        pathwise_shared::config::BaseKind::Differential,
+    )
+    .map_err(|e| err(&e))?;
     let mut cost = ReachTaskCost::new(&cfg.reach, &model);
     cost.set_target([1.2, 0.6, 0.6], [1.0, 0.0, 0.0, 0.0]);
     let x0 = model.state([0.0; 3], &cfg.robot.start_q[3..]);
@@ -303,7 +308,6 @@ pub fn manipulation_problem(object: &str) -> Result<ManipulationBenchProblem, St
     use pathwise_controller::manipulation::{in_contact_configuration, ManipulationCost, Phase};
     use pathwise_controller::process::ManipulationProblem;
     use pathwise_shared::config::{object_catalogue, PathwiseConfig};
-    use pathwise_shared::model::SerialChain;
     let err = |e: &dyn std::fmt::Display| e.to_string();
     let mut cfg = PathwiseConfig::default();
     let cat = object_catalogue(None).map_err(|e| err(&e))?;
@@ -312,11 +316,10 @@ pub fn manipulation_problem(object: &str) -> Result<ManipulationBenchProblem, St
         .find(|o| o.name == object)
         .ok_or_else(|| format!("--object {object}: not in the catalogue"))?;
     let desc = cfg.robot_description().map_err(|e| err(&e))?;
-    let robot = KinematicManipulator::holonomic(&desc, &cfg.kinematic).map_err(|e| err(&e))?;
+    let robot = KinematicManipulator::new(&desc, &cfg.robot).map_err(|e| err(&e))?;
     let reduced =
         ManipulationProblem::reduced_model(&cfg, &desc, robot.clone()).map_err(|e| err(&e))?;
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
-        .map_err(|e| err(&e))?;
+    let chain = cfg.robot_chain(&desc).map_err(|e| err(&e))?;
     let o = &reduced.object;
     let oq = o.limits[0] + (o.target - o.limits[0]) / 3.0;
     let q = in_contact_configuration(&chain, &cfg.robot.start_q, o, oq)

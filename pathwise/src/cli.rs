@@ -95,6 +95,8 @@ pub enum PlanCommand {
 pub enum RobotCommand {
     /// Actuated joints and the tip pose of a URDF at a configuration.
     Inspect(crate::inspect::InspectArgs),
+    /// The complete configuration the defaults give for a URDF, every key commented.
+    Init(crate::robot_init::RobotInitArgs),
 }
 
 /// Flags every `sim` command takes.

@@ -9,7 +9,8 @@ use std::path::PathBuf;
 pub struct InspectArgs {
     /// The URDF file.
     pub urdf: PathBuf,
-    /// Tip link of the chain (default: the first leaf link of the description).
+    /// Tip link of the chain (default: the end of the path through the most actuated joints,
+    /// gripper fingers not counted, as `robot.tip_link` defaults).
     #[arg(long)]
     pub tip: Option<String>,
     /// Root link of the chain (default: the description's root).
@@ -29,11 +30,7 @@ pub fn run(args: &InspectArgs) -> Result<(), String> {
         RobotDescription::from_urdf_file(&args.urdf).map_err(|e: ModelError| e.to_string())?;
     let tip = match &args.tip {
         Some(t) => t.clone(),
-        None => desc
-            .leaf_links()
-            .first()
-            .map(|s| s.to_string())
-            .ok_or_else(|| format!("{}: no links", args.urdf.display()))?,
+        None => desc.default_tip().map_err(|e| e.to_string())?,
     };
     let chain = SerialChain::new(&desc, args.root.as_deref(), &tip).map_err(|e| e.to_string())?;
     let q = args.q.clone().unwrap_or_else(|| vec![0.0; chain.dof()]);

@@ -147,8 +147,10 @@ pub fn run(args: &InstallArgs) -> Result<i32, String> {
     validate(args)?;
     let plan = args.plan();
     let exe = std::env::current_exe().map_err(|e| format!("cannot find own executable: {e}"))?;
-    let default_config = toml::to_string_pretty(&PathwiseConfig::default())
-        .map_err(|e| format!("cannot write the default configuration: {e}"))?;
+    let default_config = PathwiseConfig::default().to_commented_toml(&[
+        "pathwise configuration: every key with its default and what it means.".into(),
+        "For another robot, `pathwise robot init URDF` prints the same for it.".into(),
+    ]);
     let mut files: Vec<(PathBuf, Vec<u8>, u32, bool)> = vec![(
         plan.binary.clone(),
         std::fs::read(&exe).map_err(|e| format!("cannot read {}: {e}", exe.display()))?,
@@ -166,10 +168,7 @@ pub fn run(args: &InstallArgs) -> Result<i32, String> {
     // configuration: never overwrite what the operator has edited
     files.push((
         plan.config_dir.join("pathwise.toml"),
-        format!(
-            "# pathwise configuration: every key with its default (see the README).\n{default_config}"
-        )
-        .into_bytes(),
+        default_config.into_bytes(),
         0o644,
         false,
     ));

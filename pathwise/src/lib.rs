@@ -16,6 +16,7 @@ pub mod planner_task;
 pub mod plots;
 pub mod recording;
 pub mod report;
+pub mod robot_init;
 #[cfg(feature = "ros2")]
 pub mod ros2;
 pub mod scene;
@@ -72,6 +73,13 @@ pub fn main_entry() -> ! {
             Ok(()) => 0,
             Err(e) => {
                 eprintln!("robot inspect: error: {e}");
+                2
+            }
+        },
+        Commands::Robot(RobotCommand::Init(a)) => match robot_init::run(a) {
+            Ok(()) => 0,
+            Err(e) => {
+                eprintln!("robot init: error: {e}");
                 2
             }
         },

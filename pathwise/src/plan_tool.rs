@@ -4,7 +4,6 @@
 use pathwise_shared::clock::{monotonic_ns, ClockMode};
 use pathwise_shared::config::{config_path, PathwiseConfig};
 use pathwise_shared::ipc;
-use pathwise_shared::model::SerialChain;
 use pathwise_shared::services::{ServiceNames, DEFAULT_PREFIX};
 use pathwise_shared::{Header, Plan, RobotState, MAX_KNOTS};
 use std::path::PathBuf;
@@ -127,7 +126,7 @@ pub fn run(args: &PlanPublishArgs) -> Result<u64, Box<dyn std::error::Error>> {
     let path = config_path(args.config.clone());
     let cfg = PathwiseConfig::load(path.as_deref())?;
     let desc = cfg.robot_description()?;
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)?;
+    let chain = cfg.robot_chain(&desc)?;
     let n = chain.dof();
     let joints: Vec<usize> = args.joints.clone().unwrap_or_else(|| (0..n).collect());
     if let Some(j) = joints.iter().find(|j| **j >= n) {

@@ -37,8 +37,7 @@ impl PlannerTask {
     ) -> Result<Self, String> {
         let err = |e: &dyn std::fmt::Display| e.to_string();
         let desc = cfg.robot_description().map_err(|e| err(&e))?;
-        let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
-            .map_err(|e| err(&e))?;
+        let chain = cfg.robot_chain(&desc).map_err(|e| err(&e))?;
         let names = ServiceNames::new(&opts.prefix);
         let node = ipc::node(node_name).map_err(|e| err(&e))?;
         let tasks = TaskClient::open(&node, &names)?;

@@ -84,6 +84,16 @@ pub struct SimReachArgs {
     /// by torque, as hwbridge drives the Panda).
     #[arg(long)]
     pub hwbridge: Option<String>,
+    /// Another robot in the RoyalPanda's place: its URDF, with every value the configuration
+    /// leaves out derived from it (as `pathwise robot init` prints them).
+    #[arg(long)]
+    pub urdf: Option<PathBuf>,
+    /// The robot's tool and base.
+    #[command(flatten)]
+    pub robot: crate::robot_init::RobotChoice,
+    /// The simulated world: kinematic (default of the reaching task) or physics.
+    #[arg(long)]
+    pub world: Option<pathwise_shared::config::SimModel>,
     /// Flags every `sim` command takes.
     #[command(flatten)]
     pub common: crate::cli::SimCommon,
@@ -272,11 +282,40 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
         args.common
             .stack_options(&PathwiseConfig::default(), args.seconds, "sim-reach")?;
     std::fs::create_dir_all(&opts.run_dir).map_err(|e| e.to_string())?;
-    let config_file = match config_path(args.common.config.clone()) {
-        Some(p) => p,
-        None => {
+    let given = config_path(args.common.config.clone());
+    let robot_chosen = args.urdf.is_some()
+        || args.robot.tip.is_some()
+        || args.robot.base.is_some()
+        || args.world.is_some();
+    let config_file = match (given, robot_chosen) {
+        (Some(p), false) => p,
+        (None, false) => {
             let p = opts.run_dir.join("kinematic.toml");
             std::fs::write(&p, KINEMATIC_TOML).map_err(|e| e.to_string())?;
+            p
+        }
+        (template, true) => {
+            // the configuration the run uses, complete, beside its report
+            let (text, file) = match &template {
+                Some(p) => (
+                    std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
+                    p.clone(),
+                ),
+                None => (
+                    KINEMATIC_TOML.to_string(),
+                    PathBuf::from("config/kinematic.toml"),
+                ),
+            };
+            let cfg = crate::robot_init::configure_robot(
+                &text,
+                &file,
+                args.urdf.as_deref(),
+                &args.robot,
+                args.world,
+            )?;
+            let p = opts.run_dir.join("robot.toml");
+            let text = cfg.to_commented_toml(&crate::robot_init::header(&cfg));
+            std::fs::write(&p, text).map_err(|e| e.to_string())?;
             p
         }
     };

@@ -8,7 +8,6 @@ use crate::stack::{run_stack, Observer};
 use pathwise_lowlevel::tracker::{interpolate, Interpolated};
 use pathwise_shared::clock::ClockMode;
 use pathwise_shared::config::{config_path, PathwiseConfig};
-use pathwise_shared::model::SerialChain;
 use pathwise_shared::{Command, Plan, RobotState, MAX_DOF};
 use serde_json::json;
 
@@ -146,8 +145,7 @@ pub fn run(args: &SimTrackArgs) -> Result<i32, String> {
     let path = config_path(args.common.config.clone());
     let cfg = PathwiseConfig::load(path.as_deref()).map_err(|e| e.to_string())?;
     let desc = cfg.robot_description().map_err(|e| e.to_string())?;
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
-        .map_err(|e| e.to_string())?;
+    let chain = cfg.robot_chain(&desc).map_err(|e| e.to_string())?;
     let mut opts = args.common.stack_options(&cfg, args.seconds, "sim-track")?;
     opts.hardware_arm = args.hwbridge.clone();
     let scripted = |j: usize| args.joints.as_ref().is_none_or(|js| js.contains(&j));

@@ -102,14 +102,19 @@ fn bad_planner_parameters_are_refused_with_key_and_range() {
     // (what to change in the kinematic task's configuration, the key the error must name)
     let cases = [
         (
-            "sigma = [0.05, 0.05, 0.25",
-            "sigma = [0.05, 0.05, -0.25",
+            "[planner]\n",
+            "[planner]\nsigma = [0.05, 0.05, -0.25, 0.25, 0.25, 0.25, 0.25, 0.25, 0.25]\n",
             "planner.sigma[2]",
+        ),
+        (
+            "[planner]\n",
+            "[planner]\nsigma = [0.05, 0.05, 0.25]\n",
+            "planner.sigma",
         ),
         ("horizon_s = 1.0", "horizon_s = 0.0", "planner.horizon_s"),
         (
-            "filter_window = [50,",
-            "filter_window = [500,",
+            "[planner]\n",
+            "[planner]\nfilter_window = [500, 50, 10, 10, 10, 10, 10, 10, 10]\n",
             "planner.filter_window[0]",
         ),
         ("rollouts = 200", "rollouts = 0", "planner.rollouts"),

@@ -251,3 +251,55 @@ fn the_experiments_command_runs_reduced_and_writes_figures_and_tables() {
         "{err}"
     );
 }
+
+#[test]
+fn the_success_experiment_runs_on_the_realtime_clock_one_stack_at_a_time() {
+    let env = test_env!("realtime-experiments");
+    let out = env.path("experiments");
+    let out_s = out.to_str().unwrap();
+    let o = env.run(
+        &[
+            "experiments",
+            "success",
+            "--size",
+            "reduced",
+            "--clock",
+            "realtime",
+            "--out",
+            out_s,
+        ],
+        Duration::from_secs(300),
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
+    assert!(readme.contains("on the realtime clock"), "{readme}");
+    let runs = out.join("runs").join("success");
+    let dirs: Vec<_> = std::fs::read_dir(&runs).unwrap().collect();
+    assert_eq!(dirs.len(), 1);
+    for d in dirs {
+        let report: Value = serde_json::from_str(
+            &std::fs::read_to_string(d.unwrap().path().join("report.json")).unwrap(),
+        )
+        .unwrap();
+        // the stack ran on the realtime clock: the tracker said so, and its ticks took time
+        assert_eq!(report["lowlevel"]["clock"], "realtime", "{report}");
+        assert!(f(&report, "wall_seconds") >= f(&report, "sim_seconds") * 0.9);
+    }
+    // realtime runs share no machine: more than one at a time is refused
+    let o = env.run(
+        &[
+            "experiments",
+            "success",
+            "--clock",
+            "realtime",
+            "--jobs",
+            "2",
+            "--out",
+            out_s,
+        ],
+        Duration::from_secs(30),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--jobs = 2 with --clock realtime"));
+}

@@ -117,7 +117,7 @@ fn composed<'a>(
 fn robot() -> (RobotDescription, SerialChain) {
     let cfg = PathwiseConfig::default();
     let desc = cfg.robot_description().unwrap();
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link).unwrap();
+    let chain = cfg.robot_chain(&desc).unwrap();
     (desc, chain)
 }
 

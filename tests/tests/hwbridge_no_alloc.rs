@@ -10,7 +10,6 @@ use pathwise_hwbridge::cycle::BridgeLoop;
 use pathwise_shared::clock::monotonic_ns;
 use pathwise_shared::config::PathwiseConfig;
 use pathwise_shared::ipc;
-use pathwise_shared::model::SerialChain;
 use pathwise_shared::rt_alloc::RtAllocator;
 use pathwise_shared::services::ServiceNames;
 use pathwise_shared::{Command, Header, MAX_DOF};
@@ -56,7 +55,7 @@ fn the_hwbridge_cycle_never_reaches_the_system_allocator_after_warm_up() {
     let fake = FakeFci::start_with([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785], 250);
     let cfg = PathwiseConfig::default();
     let desc = cfg.robot_description().unwrap();
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link).unwrap();
+    let chain = cfg.robot_chain(&desc).unwrap();
     let n = chain.dof();
     let mut velocity_joint = [false; MAX_DOF];
     for (j, name) in chain.joint_names.iter().enumerate() {

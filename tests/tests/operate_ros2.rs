@@ -12,7 +12,6 @@ use pathwise::ros2::messages::{
 use pathwise_hwbridge::hardware::ros2_node::{node, topic};
 use pathwise_shared::config::PathwiseConfig;
 use pathwise_shared::ipc;
-use pathwise_shared::model::SerialChain;
 use pathwise_shared::services::ServiceNames;
 use pathwise_shared::RobotState;
 use pathwise_tests::test_env;
@@ -97,7 +96,7 @@ fn a_ros2_goal_is_reached_and_joint_states_tf_and_diagnostics_agree_with_the_sta
 
     let cfg = PathwiseConfig::default();
     let desc = cfg.robot_description().unwrap();
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link).unwrap();
+    let chain = cfg.robot_chain(&desc).unwrap();
     let iox = ipc::node("ros2-test").unwrap();
     let state_sub =
         ipc::latest_subscriber::<RobotState>(&iox, &ServiceNames::new(&env.prefix).state())

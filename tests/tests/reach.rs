@@ -78,17 +78,11 @@ fn a_bare_arm_urdf_made_elsewhere_reaches_on_a_generated_base() {
         "/../config/kinematic.toml"
     ))
     .unwrap();
-    let cfg = base
-        .replacen(
-            "[robot]\n",
-            &format!("[robot]\nurdf = \"{fixtures}/panda_arm.urdf\"\nplanar_base = true\n"),
-            1,
-        )
-        .replacen(
-            "[kinematic]\n",
-            "[kinematic]\nbase_link = \"mobile_base_link\"\n",
-            1,
-        );
+    let cfg = base.replacen(
+        "[robot]\n",
+        &format!("[robot]\nurdf = \"{fixtures}/panda_arm.urdf\"\n"),
+        1,
+    );
     let cfg_path = env.path("bare_arm.toml");
     std::fs::write(&cfg_path, cfg).unwrap();
     let targets = env.path("targets.toml");

@@ -5,4 +5,4 @@ mod fast_chain;
 mod model;
 
 pub use fast_chain::{FastChain, Frame};
-pub use model::{KinematicConfig, KinematicManipulator, KinematicState, MAX_ARM_DOF};
+pub use model::{KinematicManipulator, KinematicState, MAX_ARM_DOF};

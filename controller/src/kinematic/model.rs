@@ -1,6 +1,6 @@
 use super::{FastChain, Frame};
 use crate::model::Dynamics;
-pub use pathwise_shared::config::KinematicConfig;
+use pathwise_shared::config::{BaseKind, RobotConfig};
 use pathwise_shared::model::{ModelError, RobotDescription, SerialChain};
 
 /// Largest arm this model rolls out.
@@ -40,14 +40,15 @@ fn rotate(sc: (f64, f64), d: f64) -> (f64, f64) {
 }
 
 /// x' = cos(theta) v, y' = sin(theta) v, theta' = omega, q' = u_arm (eq. 34). Inputs:
-/// [v, omega, arm joint velocities...]. A holonomic base ([`Self::holonomic`]) takes world
-/// velocities instead: [x', y', theta', arm joint velocities...].
+/// [v, omega, arm joint velocities...]. A holonomic base takes world velocities instead:
+/// [x', y', theta', arm joint velocities...]; an arm on a fixed stand only its joints'.
 #[derive(Debug, Clone)]
 pub struct KinematicManipulator {
-    holonomic: bool,
+    base: BaseKind,
     arm: FastChain,
     mount: Frame,
     n: usize,
+    reach: f64,
     /// Arm joint names, in q order.
     pub arm_joints: Vec<String>,
     /// Arm joint limits.
@@ -55,26 +56,37 @@ pub struct KinematicManipulator {
 }
 
 impl KinematicManipulator {
-    /// The arm of `desc` from `cfg.arm_root` to `cfg.tip_link`, mounted where
-    /// `cfg.base_link` -> `cfg.arm_root` puts it.
-    pub fn new(desc: &RobotDescription, cfg: &KinematicConfig) -> Result<Self, ModelError> {
-        let mount_chain = SerialChain::new(desc, Some(&cfg.base_link), &cfg.arm_root)?;
-        let arm = SerialChain::new(desc, Some(&cfg.arm_root), &cfg.tip_link)?;
+    /// The arm of `desc` from `robot.arm_root` to `robot.tip_link`, mounted where
+    /// `robot.base_link` -> `robot.arm_root` puts it, on the base `robot.base` names.
+    pub fn new(desc: &RobotDescription, robot: &RobotConfig) -> Result<Self, ModelError> {
+        Self::with_base(desc, robot, robot.base)
+    }
+
+    /// The same arm on a base of kind `base`.
+    pub fn with_base(
+        desc: &RobotDescription,
+        robot: &RobotConfig,
+        base: BaseKind,
+    ) -> Result<Self, ModelError> {
+        let mount_chain = SerialChain::new(desc, Some(&robot.base_link), &robot.arm_root)?;
+        let arm = SerialChain::new(desc, Some(&robot.arm_root), &robot.tip_link)?;
         let n = arm.dof();
         if n > MAX_ARM_DOF || mount_chain.dof() != 0 {
             return Err(ModelError::NotATree {
                 file: desc.source.clone(),
                 reason: format!(
                     "the kinematic model needs a fixed mount '{}' -> '{}' and at most {MAX_ARM_DOF} arm joints (found {} mount and {n} arm joints)",
-                    cfg.base_link,
-                    cfg.arm_root,
+                    robot.base_link,
+                    robot.arm_root,
                     mount_chain.dof()
                 ),
             });
         }
         let mount = Frame::from_isometry(&mount_chain.forward_kinematics(&[]));
+        let reach = sampled_reach(&arm);
         Ok(Self {
-            holonomic: false,
+            base,
+            reach,
             arm: FastChain::with_prefix(&arm, &mount),
             mount,
             n,
@@ -83,22 +95,19 @@ impl KinematicManipulator {
         })
     }
 
-    /// The same arm on a holonomic base (the RoyalPanda's Ridgeback): inputs are the base's
-    /// world velocities x', y', theta' and the arm's joint velocities.
-    pub fn holonomic(desc: &RobotDescription, cfg: &KinematicConfig) -> Result<Self, ModelError> {
-        Ok(Self {
-            holonomic: true,
-            ..Self::new(desc, cfg)?
-        })
+    /// How far the tool gets from the arm's mount (m): see [`sampled_reach`].
+    pub fn reach_bound(&self) -> f64 {
+        self.reach
     }
 
-    /// Number of base inputs: 2 (v, omega) or 3 (holonomic x', y', theta').
+    /// How the arm is carried.
+    pub fn base(&self) -> BaseKind {
+        self.base
+    }
+
+    /// Number of base inputs: 0 (fixed stand), 2 (v, omega) or 3 (holonomic x', y', theta').
     pub fn base_inputs(&self) -> usize {
-        if self.holonomic {
-            3
-        } else {
-            2
-        }
+        self.base.inputs()
     }
 
     /// Arm joints.
@@ -147,18 +156,24 @@ impl Dynamics for KinematicManipulator {
 
     #[inline]
     fn step(&mut self, s: &mut KinematicState, u: &[f64], dt: f64) {
-        let w = if self.holonomic {
-            s.base[0] += u[0] * dt;
-            s.base[1] += u[1] * dt;
-            u[2]
-        } else {
-            let (sin, cos) = s.sin_cos[MAX_ARM_DOF];
-            s.base[0] += cos * u[0] * dt;
-            s.base[1] += sin * u[0] * dt;
-            u[1]
+        let w = match self.base {
+            BaseKind::Holonomic => {
+                s.base[0] += u[0] * dt;
+                s.base[1] += u[1] * dt;
+                u[2]
+            }
+            BaseKind::Differential => {
+                let (sin, cos) = s.sin_cos[MAX_ARM_DOF];
+                s.base[0] += cos * u[0] * dt;
+                s.base[1] += sin * u[0] * dt;
+                u[1]
+            }
+            BaseKind::Fixed => 0.0,
         };
-        s.base[2] += w * dt;
-        s.sin_cos[MAX_ARM_DOF] = rotate(s.sin_cos[MAX_ARM_DOF], w * dt);
+        if w != 0.0 {
+            s.base[2] += w * dt;
+            s.sin_cos[MAX_ARM_DOF] = rotate(s.sin_cos[MAX_ARM_DOF], w * dt);
+        }
         let b = self.base_inputs();
         for i in 0..self.n {
             let d = u[b + i] * dt;
@@ -169,6 +184,42 @@ impl Dynamics for KinematicManipulator {
     }
 }
 
+/// Configurations [`sampled_reach`] tries.
+const REACH_SAMPLES: usize = 4096;
+/// Margin on the farthest sampled tool distance: the farthest point lies between samples.
+const REACH_MARGIN: f64 = 1.05;
+
+/// The arm's reach from its first link: the farthest tool distance over [`REACH_SAMPLES`]
+/// configurations drawn uniformly within the joint limits (a continuous joint over one turn),
+/// times [`REACH_MARGIN`]. Deterministic (a fixed-seed generator). It gives 1.35 m for the
+/// RoyalPanda's arm from `panda_link0` to the hook's tip and 1.08 m for a UR5 from `base_link`
+/// to `ee_link`, where the sums of the joint offsets, a strict bound, are 1.44 m and 1.33 m
+/// (`cargo test -p pathwise-controller sampled_reach -- --nocapture` prints them).
+pub fn sampled_reach(arm: &SerialChain) -> f64 {
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut uniform = || {
+        // xorshift64*: enough for spreading samples
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut q = vec![0.0; arm.dof()];
+    let mut best: f64 = 0.0;
+    for _ in 0..REACH_SAMPLES {
+        for (v, l) in q.iter_mut().zip(&arm.limits) {
+            let (lo, hi) = if l.lower.is_finite() && l.upper.is_finite() {
+                (l.lower, l.upper)
+            } else {
+                (-std::f64::consts::PI, std::f64::consts::PI)
+            };
+            *v = lo + (hi - lo) * uniform();
+        }
+        best = best.max(arm.forward_kinematics(&q).translation.vector.norm());
+    }
+    best * REACH_MARGIN
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -176,9 +227,11 @@ mod tests {
 
     #[test]
     fn incremental_sines_match_recomputed_frames_over_a_long_rollout() {
-        let m0 = KinematicManipulator::new(
+        let cfg = pathwise_shared::config::PathwiseConfig::default();
+        let m0 = KinematicManipulator::with_base(
             &RobotDescription::royal_panda(),
-            &KinematicConfig::default(),
+            &cfg.robot,
+            BaseKind::Differential,
         )
         .unwrap();
         let mut m = m0.clone();
@@ -195,5 +248,30 @@ mod tests {
         for i in 0..3 {
             assert!((s.ee.p[i] - fresh.ee.p[i]).abs() < 1e-10);
         }
+    }
+
+    #[test]
+    fn sampled_reach_is_the_arms_reach_and_tighter_than_the_offsets() {
+        let d = RobotDescription::royal_panda();
+        let arm = SerialChain::new(&d, Some("panda_link0"), "hand_tip").unwrap();
+        let offsets = |c: &SerialChain| -> f64 {
+            c.elements
+                .iter()
+                .map(|e| e.origin.translation.vector.norm())
+                .sum()
+        };
+        let r = sampled_reach(&arm);
+        println!("panda {r} offsets {}", offsets(&arm));
+        let ur5 = RobotDescription::from_urdf_file(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../tests/fixtures/robots/ur5/ur5_robot.urdf"
+        ))
+        .unwrap();
+        let ur5 = SerialChain::new(&ur5, Some("base_link"), "ee_link").unwrap();
+        println!("ur5 {} offsets {}", sampled_reach(&ur5), offsets(&ur5));
+        // the stretched-out Panda: joint 2 0.333 m above link 0, then 0.316 + 0.384 m of arm,
+        // the 0.088 m wrist offset, the flange and the hook
+        assert!(r > 1.2 && r < 1.45, "{r}");
+        assert!(sampled_reach(&ur5) < offsets(&ur5));
     }
 }

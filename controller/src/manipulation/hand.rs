@@ -20,23 +20,25 @@ pub struct HandGeometry {
 }
 
 impl HandGeometry {
-    /// The hand of `desc` on the chain to `tip`: the collision shapes of the last link before
-    /// (or at) the tip that has any. Boxes and cylinders become the capsule along their long
+    /// The hand of `desc` on the chain to `tip`: the collision shapes of `hand_link`
+    /// (`manipulation.hand_link`). Boxes and cylinders become the capsule along their long
     /// side; spheres zero-length capsules; meshes are skipped.
-    pub fn from_description(desc: &RobotDescription, tip: &str) -> Result<Self, ModelError> {
+    pub fn from_description(
+        desc: &RobotDescription,
+        tip: &str,
+        hand_link: &str,
+    ) -> Result<Self, ModelError> {
         let chain = SerialChain::new(desc, None, tip)?;
-        let hand_link = chain
-            .elements
-            .iter()
-            .rev()
-            .map(|e| e.child.as_str())
-            .find(|l| desc.link(l).is_some_and(|l| !l.collisions.is_empty()))
-            .ok_or_else(|| ModelError::NotATree {
+        if !chain.elements.iter().any(|e| e.child == hand_link) {
+            return Err(ModelError::NotATree {
                 file: desc.source.clone(),
                 reason: format!(
-                    "no link on the chain to '{tip}' has collision shapes for the hand"
+                    "the hand link '{hand_link}' (manipulation.hand_link) is not on the chain to \
+                     '{tip}'; allowed: a link between the arm's last joint and the tool with \
+                     primitive collision shapes"
                 ),
-            })?;
+            });
+        }
         let hand_to_tip = SerialChain::new(desc, Some(hand_link), tip)?.forward_kinematics(&[]);
         let tip_from_hand = hand_to_tip.inverse();
         let mut capsules = [Capsule {
@@ -45,7 +47,7 @@ impl HandGeometry {
             radius: 0.0,
         }; MAX_HAND_CAPSULES];
         let mut n = 0;
-        for (origin, shape) in &desc.link(hand_link).expect("found above").collisions {
+        for (origin, shape) in &desc.link(hand_link).expect("on the chain").collisions {
             if n == MAX_HAND_CAPSULES {
                 break;
             }
@@ -55,6 +57,16 @@ impl HandGeometry {
             };
             capsules[n] = c;
             n += 1;
+        }
+        if n == 0 {
+            return Err(ModelError::NotATree {
+                file: desc.source.clone(),
+                reason: format!(
+                    "the hand link '{hand_link}' (manipulation.hand_link) has no box, cylinder, \
+                     capsule or sphere collision shape (meshes are not loaded); allowed: a link \
+                     with primitive collision shapes"
+                ),
+            });
         }
         Ok(Self {
             capsules,
@@ -83,8 +95,12 @@ mod tests {
 
     #[test]
     fn the_royal_pandas_finger_and_hook() {
-        let h =
-            HandGeometry::from_description(&RobotDescription::royal_panda(), "hand_tip").unwrap();
+        let h = HandGeometry::from_description(
+            &RobotDescription::royal_panda(),
+            "hand_tip",
+            "panda_hand",
+        )
+        .unwrap();
         assert_eq!(h.n, 2);
         assert_eq!(h.link, "panda_hand");
         // the finger ends 1 cm (its radius) short of the tip, along the tip's z

@@ -92,7 +92,7 @@ impl RapierManipulation {
         w.integration_parameters.num_solver_iterations = 1;
         let object = ObjectSim::build(&mut w, &cfg.sim.object);
         let hand_link = reduced.hand.link.clone();
-        let tip_from_hand = SerialChain::new(&desc, Some(&hand_link), &cfg.kinematic.tip_link)?
+        let tip_from_hand = SerialChain::new(&desc, Some(&hand_link), &cfg.robot.tip_link)?
             .forward_kinematics(&[])
             .inverse();
         let hand = w.insert_body(RigidBodyBuilder::kinematic_position_based().can_sleep(false));

@@ -27,14 +27,16 @@ pub struct WristGeometry {
 }
 
 impl WristGeometry {
-    /// From the chain `arm_root` -> `tip` of `desc`; `hand_link` (whose shapes the hand model
-    /// has) is left out. `None` when the last joint is not a revolute joint about z or no
-    /// link near the wrist has shapes.
+    /// From the chain `arm_root` -> `tip` of `desc`: the shapes of those of `wrist_links`
+    /// (`manipulation.wrist_links`) that are rigid with the tip or the link before the last
+    /// joint; `hand_link` (whose shapes the hand model has) is left out. `None` when the last
+    /// joint is not a revolute joint about z or no wrist link has shapes.
     pub fn from_description(
         desc: &RobotDescription,
         arm_root: &str,
         tip: &str,
         hand_link: &str,
+        wrist_links: &[String],
     ) -> Option<Self> {
         let chain = SerialChain::new(desc, Some(arm_root), tip).ok()?;
         let last = chain.elements.iter().rposition(|e| e.dof.is_some())?;
@@ -74,6 +76,9 @@ impl WristGeometry {
             if el.child == hand_link {
                 break;
             }
+            if !wrist_links.contains(&el.child) {
+                continue;
+            }
             let Some(link) = desc.link(&el.child) else {
                 continue;
             };
@@ -93,7 +98,7 @@ impl WristGeometry {
         } else {
             chain.elements[last - 1].child.clone()
         };
-        if let Some(link) = desc.link(&before) {
+        if let Some(link) = desc.link(&before).filter(|_| wrist_links.contains(&before)) {
             for (origin, shape) in &link.collisions {
                 if let Some(c) = Capsule::from_shape(&Frame::from_isometry(origin), shape) {
                     if w.n_before < MAX_HAND_CAPSULES {
@@ -142,8 +147,10 @@ mod tests {
     #[test]
     fn the_wrist_capsules_sit_where_the_full_kinematics_put_them() {
         let desc = RobotDescription::royal_panda();
-        let w = WristGeometry::from_description(&desc, "panda_link0", "hand_tip", "panda_hand")
-            .unwrap();
+        let links = ["panda_link7".to_string(), "panda_link6".to_string()];
+        let w =
+            WristGeometry::from_description(&desc, "panda_link0", "hand_tip", "panda_hand", &links)
+                .unwrap();
         assert_eq!(
             (w.n_rigid, w.n_before),
             (1, 1),

@@ -2,14 +2,14 @@
 
 use super::ControllerError;
 use pathwise_shared::config::PathwiseConfig;
-use pathwise_shared::model::{RobotDescription, SerialChain};
+use pathwise_shared::model::{planar_base_joints, RobotDescription, SerialChain};
 use std::path::Path;
 
 /// Base (x, y, yaw) and arm joints as indices into the tracker's chain.
 #[derive(Debug, Clone)]
 pub struct JointMap {
-    /// The base's x, y and yaw joints.
-    pub base: [usize; 3],
+    /// The base's x, y and yaw joints; none on a fixed stand.
+    pub base: Option<[usize; 3]>,
     /// The arm's joints, in the model's order.
     pub arm: Vec<usize>,
     /// Joints of the tracker's chain.
@@ -17,17 +17,16 @@ pub struct JointMap {
 }
 
 impl JointMap {
-    /// From the configuration's velocity joints (base first) and the arm of the kinematic
-    /// model (`[kinematic]` arm root to tip).
+    /// From the tracker's chain (its planar base, if any) and the arm of the kinematic model
+    /// (`robot.arm_root` to the tip).
     pub fn new(
         cfg: &PathwiseConfig,
         desc: &RobotDescription,
         file: &Path,
     ) -> Result<Self, ControllerError> {
         let input = |e: pathwise_shared::model::ModelError| ControllerError::Input(e.to_string());
-        let tracker = SerialChain::new(desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
-            .map_err(input)?;
-        let arm = SerialChain::new(desc, Some(&cfg.kinematic.arm_root), &cfg.kinematic.tip_link)
+        let tracker = cfg.robot_chain(desc).map_err(input)?;
+        let arm = SerialChain::new(desc, Some(&cfg.robot.arm_root), &cfg.robot.tip_link)
             .map_err(input)?;
         let find = |name: &str| {
             tracker
@@ -42,18 +41,12 @@ impl JointMap {
                 ))
                 })
         };
-        if cfg.robot.velocity_joints.len() < 3 {
-            return Err(ControllerError::Input(format!(
-                "{}: robot.velocity_joints must name the base's x, y and yaw joints first",
-                file.display()
-            )));
-        }
+        let base = match planar_base_joints(&tracker) {
+            Some(b) => Some([find(&b[0])?, find(&b[1])?, find(&b[2])?]),
+            None => None,
+        };
         Ok(Self {
-            base: [
-                find(&cfg.robot.velocity_joints[0])?,
-                find(&cfg.robot.velocity_joints[1])?,
-                find(&cfg.robot.velocity_joints[2])?,
-            ],
+            base,
             arm: arm
                 .joint_names
                 .iter()
@@ -63,12 +56,15 @@ impl JointMap {
         })
     }
 
-    /// The base pose and arm joints of a measured joint vector.
+    /// The base pose (zero on a fixed stand) and arm joints of a measured joint vector.
     #[inline]
     pub fn split(&self, q: &[f64], arm_q: &mut [f64]) -> [f64; 3] {
         for (i, &j) in self.arm.iter().enumerate() {
             arm_q[i] = q[j];
         }
-        [q[self.base[0]], q[self.base[1]], q[self.base[2]]]
+        match self.base {
+            Some(b) => [q[b[0]], q[b[1]], q[b[2]]],
+            None => [0.0; 3],
+        }
     }
 }

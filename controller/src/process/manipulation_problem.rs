@@ -39,14 +39,16 @@ impl ManipulationProblem<ReducedManipulation> {
         desc: &RobotDescription,
         robot: KinematicManipulator,
     ) -> Result<ReducedManipulation, ControllerError> {
-        let hand = HandGeometry::from_description(desc, &cfg.kinematic.tip_link)
-            .map_err(|e| ControllerError::Input(e.to_string()))?;
+        let hand =
+            HandGeometry::from_description(desc, &cfg.robot.tip_link, &cfg.manipulation.hand_link)
+                .map_err(|e| ControllerError::Input(e.to_string()))?;
         let wrist = if cfg.manipulation.wrist_collision_weight > 0.0 {
             WristGeometry::from_description(
                 desc,
-                &cfg.kinematic.arm_root,
-                &cfg.kinematic.tip_link,
+                &cfg.robot.arm_root,
+                &cfg.robot.tip_link,
                 &hand.link,
+                &cfg.manipulation.wrist_links,
             )
         } else {
             None
@@ -209,7 +211,7 @@ where
             let u = &sol[k * nu..(k + 1) * nu];
             let row = &mut plan.u[k];
             *row = [0.0; MAX_DOF];
-            for (i, &j) in self.map.base.iter().enumerate() {
+            for (i, &j) in self.map.base.iter().flatten().enumerate() {
                 row[j] = u[i];
             }
             for (i, &j) in self.map.arm.iter().enumerate() {

@@ -19,7 +19,7 @@ pub use task_server::{frame_quaternion, TaskAction, TaskJudge, TaskProgress, Tas
 use crate::kinematic::KinematicManipulator;
 use crate::model::Dynamics;
 use crate::mppi::{Mppi, MppiParams};
-use pathwise_shared::config::{ConfigError, ManipulationModelKind};
+use pathwise_shared::config::{BaseKind, ConfigError, ManipulationModelKind};
 use pathwise_shared::process::{ProcessArgs, ProcessSetup};
 
 /// Which task the controller serves.
@@ -139,14 +139,20 @@ pub fn run(args: &ControllerArgs) -> Result<ControllerSummary, ControllerError> 
     let map = JointMap::new(&setup.config, &desc, &setup.file)?;
     let summary = match args.task {
         TaskKind::Reach => {
-            let model =
-                KinematicManipulator::new(&desc, &setup.config.kinematic).map_err(input_err)?;
+            let model = KinematicManipulator::new(&desc, &setup.config.robot).map_err(input_err)?;
             let problem = ReachProblem::new(&setup.config, model.clone(), map);
             serve(&setup, model, problem, "kinematic")?
         }
         TaskKind::Manipulation => {
-            let robot = KinematicManipulator::holonomic(&desc, &setup.config.kinematic)
-                .map_err(input_err)?;
+            if setup.config.robot.base != BaseKind::Holonomic || map.base.is_none() {
+                return Err(ControllerError::Input(format!(
+                    "{}: robot.base = \"{}\", allowed for the manipulation task: \"holonomic\" \
+                     (the door, drawer and flap tasks move the base with the arm)",
+                    setup.file.display(),
+                    setup.config.robot.base.as_str()
+                )));
+            }
+            let robot = KinematicManipulator::new(&desc, &setup.config.robot).map_err(input_err)?;
             let reduced = ManipulationProblem::reduced_model(&setup.config, &desc, robot)?;
             match setup.config.manipulation.model {
                 ManipulationModelKind::Reduced => {

@@ -1,12 +1,12 @@
-//! The target-reaching task (paper eq. 34, Fig. 3) on the kinematic model with a
-//! non-holonomic base.
+//! The target-reaching task (paper eq. 34, Fig. 3) on the kinematic model: an arm on a
+//! differential or holonomic base, or on a fixed stand.
 
 use super::{JointMap, Problem, TaskJudge, TaskProgress};
 use crate::kinematic::Frame;
 use crate::kinematic::{KinematicManipulator, KinematicState, MAX_ARM_DOF};
 use crate::mppi::Mppi;
 use crate::reach::ReachTaskCost;
-use pathwise_shared::config::PathwiseConfig;
+use pathwise_shared::config::{BaseKind, PathwiseConfig};
 use pathwise_shared::{Plan, PlannerStats, RobotState, Task, MAX_DOF, MAX_KNOTS};
 
 /// Reaching the task's target pose.
@@ -15,7 +15,7 @@ pub struct ReachProblem {
     cost: ReachTaskCost,
     map: JointMap,
     reach_limit: f64,
-    target_z: f64,
+    target: [f64; 3],
     thetas: [f64; MAX_KNOTS + 1],
     arm_q: [f64; MAX_ARM_DOF],
 }
@@ -30,23 +30,16 @@ impl ReachProblem {
             cost,
             map,
             reach_limit,
-            target_z: 0.0,
+            target: [0.0; 3],
             thetas: [0.0; MAX_KNOTS + 1],
             arm_q: [0.0; MAX_ARM_DOF],
         }
     }
 }
 
-/// An upper bound of the arm's reach from its mount: the sum of its link offsets.
+/// An upper bound of the arm's reach from its mount: the sum of its joint offsets.
 pub(super) fn arm_reach(model: &KinematicManipulator) -> f64 {
-    let zero = [0.0; MAX_ARM_DOF];
-    let s = model.state([0.0; 3], &zero[..model.arm_dof()]);
-    let d = (0..3)
-        .map(|i| (s.ee.p[i] - s.mount[i]).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    // the stretched-out arm is at most this long; the zero pose is folded, so add its slack
-    d.max(1.2)
+    model.reach_bound()
 }
 
 impl Problem for ReachProblem {
@@ -59,7 +52,7 @@ impl Problem for ReachProblem {
 
     fn set_task(&mut self, t: &Task) {
         self.cost.set_target(t.target_position, t.target_quaternion);
-        self.target_z = t.target_position[2];
+        self.target = t.target_position;
     }
 
     fn start_state(&mut self, s: &RobotState) -> KinematicState {
@@ -82,22 +75,35 @@ impl Problem for ReachProblem {
         x0: &KinematicState,
         plan: &mut Plan,
     ) {
-        // joint-space plan: base (v, omega) at each knot's predicted heading (eq. 34)
+        // joint-space plan: a differential base's (v, omega) at each knot's predicted heading
+        // (eq. 34), a holonomic base's world velocities as they are
         let thetas = &mut self.thetas;
         thetas[0] = x0.base[2];
         mppi.rollout_solution(x0, |i, x, _| thetas[i + 1] = x.base[2]);
         let nu = mppi.input_dim();
         let sol = mppi.solution();
+        let kind = self.model.base();
+        let nb = kind.inputs();
         for k in 0..mppi.steps() {
             let u = &sol[k * nu..(k + 1) * nu];
             let row = &mut plan.u[k];
             *row = [0.0; MAX_DOF];
-            let (s, c) = thetas[k].sin_cos();
-            row[self.map.base[0]] = u[0] * c;
-            row[self.map.base[1]] = u[0] * s;
-            row[self.map.base[2]] = u[1];
+            if let Some(b) = self.map.base {
+                let (x, y, w) = match kind {
+                    BaseKind::Differential => {
+                        let (s, c) = thetas[k].sin_cos();
+                        (u[0] * c, u[0] * s, u[1])
+                    }
+                    BaseKind::Holonomic => (u[0], u[1], u[2]),
+                    // a fixed stand on a description with a base: the base stands still
+                    BaseKind::Fixed => (0.0, 0.0, 0.0),
+                };
+                row[b[0]] = x;
+                row[b[1]] = y;
+                row[b[2]] = w;
+            }
             for (i, &j) in self.map.arm.iter().enumerate() {
-                row[j] = u[2 + i];
+                row[j] = u[nb + i];
             }
         }
     }
@@ -115,8 +121,16 @@ impl Problem for ReachProblem {
     }
 
     fn fill_stats(&self, x0: &KinematicState, stats: &mut PlannerStats) {
-        let dz = (self.target_z - x0.mount[2]).abs();
-        stats.unreachable = u32::from(dz > self.reach_limit);
+        // a mobile base brings the arm to the target, a fixed stand does not
+        let d = if self.model.base() == BaseKind::Fixed {
+            (0..3)
+                .map(|i| (self.target[i] - x0.mount[i]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        } else {
+            (self.target[2] - x0.mount[2]).abs()
+        };
+        stats.unreachable = u32::from(d > self.reach_limit);
         stats.tracking_error_m = self.cost.tracking.errors(&x0.ee).0;
     }
 }
@@ -149,5 +163,9 @@ impl TaskJudge for ReachProblem {
 
     fn vertical_reach(&self) -> f64 {
         self.reach_limit
+    }
+
+    fn on_fixed_stand(&self) -> bool {
+        self.model.base() == BaseKind::Fixed
     }
 }

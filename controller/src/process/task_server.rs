@@ -45,8 +45,13 @@ pub trait TaskJudge {
     fn tip_and_mount(&mut self, s: &RobotState) -> (Frame, [f64; 3]);
     /// The base's (x, y, yaw) at the measured state.
     fn base_pose(&mut self, s: &RobotState) -> [f64; 3];
-    /// How far above or below its mount the arm reaches (m).
+    /// How far above or below its mount the arm reaches (m); on a fixed stand, how far in
+    /// any direction.
     fn vertical_reach(&self) -> f64;
+    /// The arm stands on a fixed base: no target beyond its reach can be brought closer.
+    fn on_fixed_stand(&self) -> bool {
+        false
+    }
 }
 
 /// What the loop does after a task event.
@@ -361,6 +366,16 @@ impl TaskServer {
         }
         let dz = pos[2] - mount[2];
         let reach = judge.vertical_reach();
+        let distance = (horizontal.powi(2) + dz.powi(2)).sqrt();
+        if judge.on_fixed_stand() && distance > reach {
+            return Err((
+                TaskState::Unreachable,
+                format!(
+                    "target ({:.3}, {:.3}, {:.3}) in the world is {distance:.2} m from the mount of an arm on a fixed stand, allowed: within the arm's reach of {reach:.2} m",
+                    pos[0], pos[1], pos[2]
+                ),
+            ));
+        }
         if dz.abs() > reach {
             return Err((
                 TaskState::Unreachable,

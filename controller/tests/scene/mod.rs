@@ -5,7 +5,6 @@ use pathwise_controller::kinematic::KinematicManipulator;
 use pathwise_controller::manipulation::{in_contact_configuration, ReducedManipulation};
 use pathwise_controller::process::ManipulationProblem;
 use pathwise_shared::config::{object_catalogue, PathwiseConfig};
-use pathwise_shared::model::SerialChain;
 
 /// The object of the catalogue at `oq`, and the robot's joints with the finger pressing its
 /// bar from behind.
@@ -17,9 +16,9 @@ pub fn setup_at(object: &str, oq: f64) -> (PathwiseConfig, ReducedManipulation, 
         .find(|o| o.name == object)
         .unwrap();
     let desc = cfg.robot_description().unwrap();
-    let robot = KinematicManipulator::holonomic(&desc, &cfg.kinematic).unwrap();
+    let robot = KinematicManipulator::new(&desc, &cfg.robot).unwrap();
     let reduced = ManipulationProblem::reduced_model(&cfg, &desc, robot).unwrap();
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link).unwrap();
+    let chain = cfg.robot_chain(&desc).unwrap();
     let q = in_contact_configuration(&chain, &cfg.robot.start_q, &reduced.object, oq).unwrap();
     (cfg, reduced, q)
 }

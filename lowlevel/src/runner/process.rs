@@ -3,7 +3,7 @@ use crate::tracker::{TickInput, Tracker, TrackerParams};
 use pathwise_shared::clock::{monotonic_ns, sleep_until_ns, ClockMode};
 use pathwise_shared::config::ConfigError;
 use pathwise_shared::ipc::{self, IpcError, LatestPublisher, LatestSubscriber};
-use pathwise_shared::model::{ModelError, SerialChain};
+use pathwise_shared::model::ModelError;
 use pathwise_shared::process::{ProcessArgs, ProcessSetup};
 use pathwise_shared::services::ServiceNames;
 use pathwise_shared::{Command, Header, Plan, RobotState, TrackerStats};
@@ -263,7 +263,7 @@ pub fn run(args: &LowlevelArgs) -> Result<TrackerSummary, LowlevelError> {
         names,
     } = args.process.setup()?;
     let desc = cfg.robot_description()?;
-    let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)?;
+    let chain = cfg.robot_chain(&desc)?;
     let params = TrackerParams::from_config(&cfg, &chain, &file)?;
     let node = ipc::node("lowlevel")?;
     let counters = Arc::new(LoopCounters::default());

@@ -51,24 +51,7 @@ impl TrackerParams {
                 format!("a chain of at most {MAX_DOF} actuated joints (this one has {n})"),
             ));
         }
-        for name in &cfg.robot.velocity_joints {
-            if !chain.joint_names.contains(name) {
-                return Err(ConfigError::invalid(
-                    file,
-                    "robot.velocity_joints",
-                    name,
-                    format!("names of joints of the chain: {:?}", chain.joint_names),
-                ));
-            }
-        }
-        if cfg.robot.acceleration_limits.len() != n {
-            return Err(ConfigError::invalid(
-                file,
-                "robot.acceleration_limits",
-                cfg.robot.acceleration_limits.len(),
-                format!("one entry per actuated joint ({n})"),
-            ));
-        }
+        cfg.robot.check_against(file, chain)?;
         let mut p = Self {
             n_dof: n,
             limits: [JointLimits {

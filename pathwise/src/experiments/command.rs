@@ -12,6 +12,7 @@ use super::runner;
 use super::shapes::Shapes;
 use super::success::Success;
 use indicatif::{ProgressBar, ProgressStyle};
+use pathwise_shared::clock::ClockMode;
 use pathwise_shared::config::object_catalogue;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -40,6 +41,11 @@ pub struct ExperimentsArgs {
     /// does not depend on the machine's load; more at once only share the cores.
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
+    /// Clock of every run: sim (lock-step, load-independent) or realtime (the planner runs at
+    /// the rate the machine gives it, as on the robot; one run at a time, so each has the
+    /// machine).
+    #[arg(long, default_value = "sim")]
+    pub clock: ClockMode,
 }
 
 /// Every experiment, in the order `all` runs them.
@@ -82,6 +88,7 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
             rollouts: vec![10, 25, 50, 100, 200, 400],
             objects,
             manipulation_object: "drawer".into(),
+            clock: a.clock,
         },
         "reduced" => {
             let targets = out.join("reduced_targets.toml");
@@ -97,6 +104,7 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
                 rollouts: vec![20, 100],
                 objects: vec!["drawer".into()],
                 manipulation_object: "drawer".into(),
+                clock: a.clock,
             }
         }
         other => return Err(format!("--size = {other:?}, allowed: full, reduced")),
@@ -131,6 +139,13 @@ pub fn run(a: &ExperimentsArgs) -> Result<i32, String> {
     let size = size(a, &out)?;
     if !(1..=4).contains(&a.jobs) {
         return Err(format!("--jobs = {}, allowed: 1 ..= 4", a.jobs));
+    }
+    if a.clock == ClockMode::Realtime && a.jobs != 1 {
+        return Err(format!(
+            "--jobs = {} with --clock realtime, allowed: 1 (a realtime run's outcome depends on \
+             the cores it has)",
+            a.jobs
+        ));
     }
     let plans: Vec<_> = chosen
         .iter()
@@ -234,9 +249,10 @@ fn write_outputs(
         std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
     };
     let mut readme = format!(
-        "# pathwise experiments\n\n`pathwise experiments` with {} seed(s) per variant; every \
-         run's folder (report, recording, figures, logs) is under `runs/`.\n",
-        size.seeds
+        "# pathwise experiments\n\n`pathwise experiments` with {} seed(s) per variant on the {} \
+         clock; every run's folder (report, recording, figures, logs) is under `runs/`.\n",
+        size.seeds,
+        size.clock.as_str()
     );
     for (name, title, output) in outputs {
         readme += &format!("\n## {title}\n\n");

@@ -28,6 +28,10 @@ pub struct Size {
     pub objects: Vec<String>,
     /// Object of the momentum and models experiments.
     pub manipulation_object: String,
+    /// The clock of every run: the simulated one (the bridge waits for each plan, planning
+    /// costs no simulated time) or the realtime one (the planner's rate is what the machine
+    /// gives it, as on the robot).
+    pub clock: pathwise_shared::clock::ClockMode,
 }
 
 /// One run an experiment needs: its variant (what the summary groups by) and seed.
@@ -121,6 +125,7 @@ pub fn seeded_runs(
                     task: task.clone(),
                     config,
                     seconds,
+                    clock: size.clock,
                 },
             }
         })

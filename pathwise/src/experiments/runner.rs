@@ -39,6 +39,8 @@ pub struct RunSpec {
     pub config: PathwiseConfig,
     /// Simulated seconds at most.
     pub seconds: f64,
+    /// The run's clock.
+    pub clock: pathwise_shared::clock::ClockMode,
 }
 
 /// What a run left.
@@ -102,7 +104,12 @@ pub fn run(spec: &RunSpec, resume: bool) -> Result<RunResult, String> {
         .map_err(|e| format!("cannot write the run's configuration: {e}"))?;
     let report = spec.dir.join("report.json");
     let what = spec.dir.join("run.txt");
-    let what_text = format!("{:?}, {} s\n", spec.task, spec.seconds);
+    let what_text = format!(
+        "{:?}, {} s, {} clock\n",
+        spec.task,
+        spec.seconds,
+        spec.clock.as_str()
+    );
     let same = |p: &Path, t: &str| std::fs::read_to_string(p).is_ok_and(|old| old == t);
     if resume && report.exists() && same(&config, &text) && same(&what, &what_text) {
         return read_result(&report, None);
@@ -131,6 +138,8 @@ pub fn run(spec: &RunSpec, resume: bool) -> Result<RunResult, String> {
     }
     cmd.arg("--seconds")
         .arg(spec.seconds.to_string())
+        .arg("--clock")
+        .arg(spec.clock.as_str())
         .arg("--config")
         .arg(&config)
         .arg("--report")

@@ -96,7 +96,7 @@ impl Experiment for Success {
                 bars("Success rate over seeds", "fraction", rate_bars),
                 bars(
                     "Time to success of the successful runs, mean +- std",
-                    "s (simulated)",
+                    "s (of the run's clock)",
                     time_bars,
                 ),
             ],
@@ -107,9 +107,11 @@ impl Experiment for Success {
             caption: format!(
                 "`sim door --object NAME --start-jitter --seed S`, {} seed(s) per object (the \
                  seed draws the base's start pose, up to 0.2 m and 0.3 rad off, and the \
-                 planner's noise), at most {} s simulated; success: the object within its \
-                 tolerance of the target for 0.5 s and no command beyond a limit.",
-                size.seeds, size.door_seconds
+                 planner's noise), at most {} s on the {} clock; success: the object within \
+                 its tolerance of the target for 0.5 s and no command beyond a limit.",
+                size.seeds,
+                size.door_seconds,
+                size.clock.as_str()
             ),
         })
     }

@@ -22,7 +22,7 @@ pub fn render_run_dir(
     let desc = cfg.robot_description().ok();
     let chain = desc
         .as_ref()
-        .and_then(|d| SerialChain::new(d, Some(&cfg.robot.root_link), &cfg.robot.tip_link).ok());
+        .and_then(|d| SerialChain::new(d, None, &cfg.robot.tip_link).ok());
     let (bins, meaning) = match tracker {
         Some(t) => (
             t.lateness_histogram_us

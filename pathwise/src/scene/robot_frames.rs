@@ -44,11 +44,10 @@ impl RobotFrames {
     }
 
     /// The robot of `cfg`: its description (URDF or the shipped RoyalPanda, on its base) and
-    /// the chain from `robot.root_link` to `robot.tip_link`, as every process builds them.
+    /// the chain from the description's root to `robot.tip_link`, as every process builds them.
     pub fn from_config(cfg: &PathwiseConfig) -> Result<Self, String> {
         let desc = cfg.robot_description().map_err(|e| e.to_string())?;
-        let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)
-            .map_err(|e| e.to_string())?;
+        let chain = cfg.robot_chain(&desc).map_err(|e| e.to_string())?;
         Ok(Self::new(desc, chain))
     }
 

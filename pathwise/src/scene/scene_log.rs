@@ -253,7 +253,11 @@ mod tests {
             if id.starts_with("3D!") {
                 assert_eq!(
                     cfg["followTf"],
-                    PathwiseConfig::default().robot.root_link.as_str()
+                    PathwiseConfig::default()
+                        .robot_description()
+                        .unwrap()
+                        .root_link()
+                        .unwrap()
                 );
                 for topic in cfg["topics"].as_object().unwrap().keys() {
                     assert!(scene_topics.contains(&topic.as_str()), "{id}: {topic}");

@@ -31,9 +31,28 @@ pub enum ConfigError {
         /// What is allowed.
         allowed: String,
     },
+    /// The robot description does not fit the configuration (or cannot be loaded).
+    #[error("{file}: {key}: {source}")]
+    Robot {
+        /// The configuration file.
+        file: PathBuf,
+        /// The key whose value led to the description's error, e.g. `robot.tip_link`.
+        key: String,
+        /// The description's error (names the URDF, the link or joint, and what is allowed).
+        source: Box<crate::model::ModelError>,
+    },
 }
 
 impl ConfigError {
+    /// A description error met while resolving `key`.
+    pub fn robot(file: &std::path::Path, key: &str, source: crate::model::ModelError) -> Self {
+        Self::Robot {
+            file: file.to_path_buf(),
+            key: key.into(),
+            source: Box::new(source),
+        }
+    }
+
     /// An out-of-range value.
     pub fn invalid(
         file: &std::path::Path,

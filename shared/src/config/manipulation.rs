@@ -74,6 +74,16 @@ pub struct ManipulationConfig {
     /// The hand's collision geometry in the rapier rollout model: `"boxes"`, `"capsules"`,
     /// `"hull"` or `"mesh"`. Default `"boxes"`.
     pub hand_shape: HandShapeKind,
+    /// The link whose collision shapes are the hand that pushes, pulls and hooks (the
+    /// planner's contact model, and the low-friction colliders of the simulated world).
+    /// Default: the last link on the chain to the tool with a primitive collision shape (the
+    /// RoyalPanda's `panda_hand`, finger and hook); empty where no link has one.
+    pub hand_link: String,
+    /// The wrist's links kept out of the object's panel (`wrist_collision_weight`): links
+    /// rigid with the tool between the last arm joint and the hand, and the link before the
+    /// last joint. Default: those of them with collision shapes (the RoyalPanda's
+    /// `panda_link7` and `panda_link6`).
+    pub wrist_links: Vec<String>,
     /// Reaching: translation tracking weight of the (pre-)grasp frame. Default 100.
     pub reach_w_lin: f64,
     /// Reaching: rotation tracking weight. Default 10.
@@ -208,6 +218,8 @@ impl Default for ManipulationConfig {
         Self {
             model: ManipulationModelKind::Reduced,
             hand_shape: HandShapeKind::Boxes,
+            hand_link: String::new(),
+            wrist_links: Vec::new(),
             reach_w_lin: 100.0,
             reach_w_ang: 10.0,
             manip_w_lin: 100.0,

@@ -2,28 +2,35 @@
 //! value is validated at start with an error naming the file, the key, the value and the
 //! allowed range.
 
+mod commented;
+mod derived;
 mod error;
 mod hardware;
 mod manipulation;
 mod object;
 mod planner;
+mod robot;
 mod sections;
 mod task;
 
+pub use derived::RobotLayout;
 pub use error::ConfigError;
 pub use hardware::{BaseDriverKind, HardwareConfig};
 pub use manipulation::{HandShapeKind, ManipulationConfig, ManipulationModelKind};
 pub use object::{object_catalogue, ObjectConfig, ObjectKind, ObjectPart, OBJECTS_TOML};
 pub use planner::{KinematicConfig, MppiParams, ParamsError, ReachConfig};
-pub use sections::{RobotConfig, SimConfig, SimModel, TrackerConfig};
+pub use robot::{BaseKind, RobotConfig};
+pub use sections::{SimConfig, SimModel, TrackerConfig};
 pub use task::TaskConfig;
 
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// The whole configuration of one stack.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields, default)]
+/// The whole configuration of one stack. Sections a file leaves out take their defaults;
+/// values left to the robot description are filled by [`PathwiseConfig::resolve`], which
+/// `load` and `from_toml_str` run. `Default` is the resolved built-in RoyalPanda.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default = "PathwiseConfig::unresolved")]
 pub struct PathwiseConfig {
     /// The robot model and its joint roles.
     pub robot: RobotConfig,
@@ -45,8 +52,32 @@ pub struct PathwiseConfig {
     pub task: TaskConfig,
 }
 
+impl Default for PathwiseConfig {
+    fn default() -> Self {
+        let mut cfg = Self::unresolved();
+        cfg.resolve(Path::new("<defaults>"))
+            .expect("the built-in RoyalPanda resolves");
+        cfg
+    }
+}
+
 impl PathwiseConfig {
-    /// Loads and validates `path`; `None` gives the validated defaults.
+    /// Every section's defaults, with the values left to the description still empty.
+    pub fn unresolved() -> Self {
+        Self {
+            robot: RobotConfig::default(),
+            tracker: TrackerConfig::default(),
+            sim: SimConfig::default(),
+            planner: MppiParams::default(),
+            kinematic: KinematicConfig::default(),
+            reach: ReachConfig::default(),
+            manipulation: ManipulationConfig::default(),
+            hardware: HardwareConfig::default(),
+            task: TaskConfig::default(),
+        }
+    }
+
+    /// Loads, resolves and validates `path`; `None` gives the validated defaults.
     pub fn load(path: Option<&Path>) -> Result<Self, ConfigError> {
         let cfg = match path {
             None => Self::default(),
@@ -62,12 +93,15 @@ impl PathwiseConfig {
         Ok(cfg)
     }
 
-    /// Parses TOML text (not yet validated); `file` names it in errors.
+    /// Parses TOML text and resolves it against its robot description (not yet validated);
+    /// `file` names it in errors, and its folder is where a relative `robot.urdf` is.
     pub fn from_toml_str(text: &str, file: &Path) -> Result<Self, ConfigError> {
-        toml::from_str(text).map_err(|e| ConfigError::Parse {
+        let mut cfg: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
             file: file.to_path_buf(),
             reason: e.to_string(),
-        })
+        })?;
+        cfg.resolve(file)?;
+        Ok(cfg)
     }
 
     /// Checks every value against its allowed range.
@@ -80,24 +114,6 @@ impl PathwiseConfig {
         self.hardware.validate(file)?;
         self.task.validate(file)?;
         self.sim.validate(file)
-    }
-
-    /// The robot description this configuration names (the built-in RoyalPanda by default).
-    pub fn robot_description(
-        &self,
-    ) -> Result<crate::model::RobotDescription, crate::model::ModelError> {
-        let desc = match &self.robot.urdf {
-            Some(p) => crate::model::RobotDescription::from_urdf_file(p)?,
-            None => crate::model::RobotDescription::royal_panda(),
-        };
-        if !self.robot.planar_base {
-            return Ok(desc);
-        }
-        let m = self.robot.mount;
-        desc.on_planar_base(nalgebra::Isometry3::from_parts(
-            nalgebra::Translation3::new(m[0], m[1], m[2]),
-            nalgebra::UnitQuaternion::from_euler_angles(m[3], m[4], m[5]),
-        ))
     }
 }
 

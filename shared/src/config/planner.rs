@@ -10,8 +10,9 @@ use std::path::Path;
 /// Invalid parameters (the shared configuration error: file, key, value, allowed range).
 pub type ParamsError = ConfigError;
 
-/// `[planner]`: the MPPI solver. Per-input vectors are in input order; the defaults are the
-/// paper's door-task reference values for the 10-DOF RoyalPanda (base x, y, yaw, then the arm).
+/// `[planner]`: the MPPI solver. Per-input vectors are in input order (the base's inputs, then
+/// the arm's joints); left empty, they are derived from the robot (the paper's door-task
+/// reference values for the 10-DOF RoyalPanda).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MppiParams {
@@ -32,12 +33,15 @@ pub struct MppiParams {
     /// Weight of the input term of the modified cumulative cost (eq. 22), relative to the
     /// task cost; 0 switches it off. Default 0.
     pub input_cost_weight: f64,
-    /// Noise variance per input (Sigma's diagonal). Default base 0.1, arm 0.25 (the paper's
-    /// base 0.05 explores too little for the base to back away as a door swings open).
+    /// Noise variance per input (Sigma's diagonal). Default: a holonomic base's inputs 0.1
+    /// (the paper's 0.05 explores too little for the base to back away as a door swings open),
+    /// a differential base's 0.05, each arm joint's (bound / 2)^2 (0.25 at 1 rad/s).
     pub sigma: Vec<f64>,
-    /// Lower input bound per input. Default base -0.2 m/s (rad/s), arm -1.0 rad/s.
+    /// Lower input bound per input. Default: a holonomic base -0.2 m/s (rad/s), a
+    /// differential base -0.5, each arm joint minus the smaller of its velocity limit and
+    /// 1 rad/s.
     pub input_min: Vec<f64>,
-    /// Upper input bound per input. Default base 0.2, arm 1.0.
+    /// Upper input bound per input. Default: the negated `input_min`.
     pub input_max: Vec<f64>,
     /// Savitzky-Golay window per input (samples). Default base 50, arm 10.
     pub filter_window: Vec<usize>,
@@ -54,15 +58,6 @@ pub struct MppiParams {
 
 impl Default for MppiParams {
     fn default() -> Self {
-        let base_arm = |b: f64, a: f64| {
-            let mut v = vec![b; 3];
-            v.extend([a; 7]);
-            v
-        };
-        let mut window = vec![50; 3];
-        window.extend([10; 7]);
-        let mut order = vec![3; 3];
-        order.extend([1; 7]);
         Self {
             rollouts: 20,
             horizon_s: 1.0,
@@ -72,11 +67,11 @@ impl Default for MppiParams {
             alpha: 0.1,
             beta: 0.8,
             input_cost_weight: 0.0,
-            sigma: base_arm(0.1, 0.25),
-            input_min: base_arm(-0.2, -1.0),
-            input_max: base_arm(0.2, 1.0),
-            filter_window: window,
-            filter_order: order,
+            sigma: Vec::new(),
+            input_min: Vec::new(),
+            input_max: Vec::new(),
+            filter_window: Vec::new(),
+            filter_order: Vec::new(),
             threads: 2,
             pin_threads: true,
             seed: 1,
@@ -176,16 +171,10 @@ impl MppiParams {
     }
 }
 
-/// `[kinematic]`: the kinematic mobile manipulator (eq. 34): where the arm sits on the base.
+/// `[kinematic]`: the kinematic mobile manipulator (eq. 34).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct KinematicConfig {
-    /// The base link: the arm's mount is measured from here. Default `"base_link"`.
-    pub base_link: String,
-    /// The first link of the arm. Default `"panda_link0"`.
-    pub arm_root: String,
-    /// The end effector. Default `"hand_tip"`.
-    pub tip_link: String,
     /// Simulated-clock planning rate (Hz of simulated time): the bridge holds the clock until
     /// the plan of each period is out, so runs do not depend on machine load. Default 400
     /// (the door with a jittered start: 10 of 10 seeds at 200 Hz, 4 of 10 at 100 Hz; eight
@@ -197,12 +186,7 @@ pub struct KinematicConfig {
 
 impl Default for KinematicConfig {
     fn default() -> Self {
-        Self {
-            base_link: "base_link".into(),
-            arm_root: "panda_link0".into(),
-            tip_link: "hand_tip".into(),
-            sim_rate_hz: 400.0,
-        }
+        Self { sim_rate_hz: 400.0 }
     }
 }
 

@@ -2,83 +2,7 @@ use super::error::{check_range, ConfigError};
 use super::ObjectConfig;
 use crate::clock::ClockMode;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
-
-/// `[robot]`: which description, which chain, and how each joint is commanded.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RobotConfig {
-    /// URDF file. Default: none, the built-in RoyalPanda (`shared/robots/royal_panda.urdf`).
-    pub urdf: Option<PathBuf>,
-    /// Root link of the controlled chain. Default `"world"`.
-    pub root_link: String,
-    /// Tip link (end effector). Default `"hand_tip"`.
-    pub tip_link: String,
-    /// Joints commanded by velocity (the base, as the Ridgeback takes `cmd_vel`); all other
-    /// actuated joints are commanded by torque. Default `["base_x", "base_y", "base_yaw"]`.
-    pub velocity_joints: Vec<String>,
-    /// Acceleration limit per actuated joint (rad/s^2 or m/s^2), used for ramps and for
-    /// slowing down before position limits. Default: base 2.0, 2.0, 3.0; Panda 15, 7.5, 10,
-    /// 12.5, 15, 20, 20 (Franka's published limits).
-    pub acceleration_limits: Vec<f64>,
-    /// Start configuration of the simulated robot. Default: base at the origin, the Panda in
-    /// its "ready" pose (0, -0.785, 0, -2.356, 0, 1.571, 0.785).
-    pub start_q: Vec<f64>,
-    /// Mount `urdf` (a bare arm) on a generated planar base (joints `base_x`, `base_y`,
-    /// `base_yaw`, link `mobile_base_link`). Default false (the URDF has its own base).
-    pub planar_base: bool,
-    /// Where the arm sits on the generated base: x, y, z (m), then roll, pitch, yaw (rad).
-    /// Default the RoyalPanda's (0.295, 0.005, 0.445, 0, 0, 0).
-    pub mount: [f64; 6],
-}
-
-impl Default for RobotConfig {
-    fn default() -> Self {
-        Self {
-            urdf: None,
-            root_link: "world".into(),
-            tip_link: "hand_tip".into(),
-            velocity_joints: vec!["base_x".into(), "base_y".into(), "base_yaw".into()],
-            acceleration_limits: vec![2.0, 2.0, 3.0, 15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0],
-            start_q: vec![0.0, 0.0, 0.0, 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785],
-            planar_base: false,
-            mount: [0.295, 0.005, 0.445, 0.0, 0.0, 0.0],
-        }
-    }
-}
-
-impl RobotConfig {
-    pub(crate) fn validate(&self, file: &Path) -> Result<(), ConfigError> {
-        for (i, a) in self.acceleration_limits.iter().enumerate() {
-            check_range(
-                file,
-                &format!("robot.acceleration_limits[{i}]"),
-                *a,
-                1e-3,
-                1e4,
-            )?;
-        }
-        if let Some(v) = self.mount.iter().find(|v| !v.is_finite()) {
-            return Err(ConfigError::invalid(
-                file,
-                "robot.mount",
-                v,
-                "finite numbers",
-            ));
-        }
-        for (i, q) in self.start_q.iter().enumerate() {
-            if !q.is_finite() {
-                return Err(ConfigError::invalid(
-                    file,
-                    format!("robot.start_q[{i}]"),
-                    q,
-                    "a finite number",
-                ));
-            }
-        }
-        Ok(())
-    }
-}
+use std::path::Path;
 
 /// `[tracker]`: the 1 kHz interpolating PI velocity tracker (paper eq. 23).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -86,11 +10,13 @@ impl RobotConfig {
 pub struct TrackerConfig {
     /// Loop rate (Hz). Default 1000.
     pub rate_hz: f64,
-    /// Proportional gain per torque-controlled joint (Nm per rad/s). Default 60, 60, 50, 50,
-    /// 15, 10, 5 (Panda joints 1-7).
+    /// Proportional gain per torque-controlled joint (Nm per rad/s). Default: the Panda's
+    /// 60, 60, 50, 50, 15, 10, 5; another arm's 50/s times the inertia the joint moves (its
+    /// diagonal of the joint-space inertia matrix at `robot.start_q`, plus `sim.arm_armature`),
+    /// about the Panda's bandwidth. Derived only when both `kp` and `ki` are left empty.
     pub kp: Vec<f64>,
-    /// Integral gain per torque-controlled joint (Nm per rad). Default 10 each (the paper's
-    /// reference robot code).
+    /// Integral gain per torque-controlled joint (Nm per rad). Default: the Panda's 10 each
+    /// (the paper's reference robot code); another arm's 16/s^2 times the same inertia.
     pub ki: Vec<f64>,
     /// Largest |integral term| (Nm), against wind-up. Default 10.
     pub integral_limit: f64,
@@ -115,8 +41,8 @@ impl Default for TrackerConfig {
     fn default() -> Self {
         Self {
             rate_hz: 1000.0,
-            kp: vec![60.0, 60.0, 50.0, 50.0, 15.0, 10.0, 5.0],
-            ki: vec![10.0; 7],
+            kp: Vec::new(),
+            ki: Vec::new(),
             integral_limit: 10.0,
             torque_rate_limit: 1.0,
             ramp_time_s: 0.05,
@@ -204,6 +130,17 @@ pub enum SimModel {
     Kinematic,
 }
 
+impl std::str::FromStr for SimModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "physics" => Ok(Self::Physics),
+            "kinematic" => Ok(Self::Kinematic),
+            _ => Err(format!("world '{s}', allowed: physics, kinematic")),
+        }
+    }
+}
+
 /// `[sim]`: the simulated world of simbridge.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -231,9 +168,6 @@ pub struct SimConfig {
     pub arm_armature: f64,
     /// `"physics"` (rapier3d, default) or `"kinematic"`.
     pub model: SimModel,
-    /// Kinematic model only: the base is differential (non-holonomic, paper eq. 34): the
-    /// commanded planar velocity is projected onto the heading. Default false.
-    pub differential_base: bool,
     /// The articulated object; default a door on a vertical hinge.
     pub object: ObjectConfig,
 }
@@ -249,7 +183,6 @@ impl Default for SimConfig {
             hand_friction: 0.01,
             arm_armature: 0.1,
             model: SimModel::Physics,
-            differential_base: false,
             object: ObjectConfig::default(),
         }
     }

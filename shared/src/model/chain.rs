@@ -108,6 +108,41 @@ impl SerialChain {
         })
     }
 
+    /// The diagonal of the joint-space inertia matrix at `q` (kg m^2 or kg): for each actuated
+    /// joint, the inertia of every chain link after it about its axis (along it for a
+    /// prismatic joint) with the other joints held, from the links' masses, centres of mass
+    /// and principal inertias in `desc`. Links that branch off the chain are not counted.
+    pub fn joint_inertia_diagonal(&self, desc: &RobotDescription, q: &[f64]) -> Vec<f64> {
+        let mut poses = Vec::new();
+        self.link_poses(q, &mut poses);
+        let mut out = vec![0.0; self.dof()];
+        for (j, e) in self.elements.iter().enumerate() {
+            let Some(dof) = e.dof else {
+                continue;
+            };
+            let axis = poses[j].rotation * e.axis.into_inner();
+            let p = poses[j].translation.vector;
+            let mut m = 0.0;
+            for (pose, el) in poses[j..].iter().zip(&self.elements[j..]) {
+                let Some(link) = desc.link(&el.child) else {
+                    continue;
+                };
+                if e.kind == JointKind::Prismatic {
+                    m += link.mass;
+                    continue;
+                }
+                let com = pose * link.com;
+                let r = com.translation.vector - p;
+                let inertia = com.rotation.to_rotation_matrix().matrix()
+                    * nalgebra::Matrix3::from_diagonal(&link.inertia_diagonal)
+                    * com.rotation.to_rotation_matrix().matrix().transpose();
+                m += link.mass * axis.cross(&r).norm_squared() + axis.dot(&(inertia * axis));
+            }
+            out[dof] = m;
+        }
+        out
+    }
+
     /// Number of actuated joints.
     pub fn dof(&self) -> usize {
         self.joint_names.len()

@@ -147,6 +147,10 @@ pub struct RobotDescription {
     pub joints: Vec<JointSpec>,
 }
 
+/// Largest URDF file read (bytes); the largest description shipped with ROS packages is a few
+/// hundred kilobytes.
+pub const MAX_URDF_BYTES: u64 = 16 << 20;
+
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     Isometry3::from_parts(
         Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
@@ -160,6 +164,21 @@ impl RobotDescription {
     /// [`resolve_package_uri`]); no ROS tool is ever called.
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self, ModelError> {
         let path = path.as_ref();
+        // a description is a text file of kilobytes: refuse devices, pipes and giants before
+        // reading (a configuration naming /dev/zero must not hang the start)
+        let meta = std::fs::metadata(path).map_err(|e| ModelError::Io {
+            file: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        if !meta.is_file() || meta.len() > MAX_URDF_BYTES {
+            return Err(ModelError::Io {
+                file: path.to_path_buf(),
+                reason: format!(
+                    "not a regular file of at most {MAX_URDF_BYTES} bytes ({} bytes)",
+                    meta.len()
+                ),
+            });
+        }
         let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
             file: path.to_path_buf(),
             reason: e.to_string(),
@@ -177,19 +196,33 @@ impl RobotDescription {
         Self::try_from((robot, source))
     }
 
-    /// The shipped RoyalPanda.
+    /// The shipped RoyalPanda (parsed once per process).
     pub fn royal_panda() -> Self {
-        Self::from_urdf_str(super::ROYAL_PANDA_URDF, "<builtin royal_panda.urdf>")
-            .expect("the shipped RoyalPanda URDF is valid")
+        static PARSED: std::sync::OnceLock<RobotDescription> = std::sync::OnceLock::new();
+        PARSED
+            .get_or_init(|| {
+                Self::from_urdf_str(super::ROYAL_PANDA_URDF, "<builtin royal_panda.urdf>")
+                    .expect("the shipped RoyalPanda URDF is valid")
+            })
+            .clone()
     }
 
     /// This description (a bare arm, say) mounted at `mount` on a generated holonomic base:
     /// links `world` -> `base_x_link` -> `base_y_link` -> `mobile_base_link`, joints `base_x`,
     /// `base_y` (prismatic, +-50 m, 1 m/s) and `base_yaw` (revolute, +-4 turns, 1.5 rad/s), and a
-    /// fixed `arm_mount` from `mobile_base_link` to the description's root. Refuses names that
-    /// clash with the generated ones.
+    /// fixed `arm_mount` from `mobile_base_link` to the description's root. A root named
+    /// `world` (a ROS description's fixed anchor) is replaced by the base: its joints hang from
+    /// `mobile_base_link`, `mount` first. Refuses other names that clash with the generated ones.
     pub fn on_planar_base(mut self, mount: Isometry3<f64>) -> Result<Self, ModelError> {
         let root = self.root_link()?.to_string();
+        let world_root = root == "world";
+        if world_root {
+            self.links.retain(|l| l.name != "world");
+            for j in self.joints.iter_mut().filter(|j| j.parent == "world") {
+                j.parent = "mobile_base_link".into();
+                j.origin = mount * j.origin;
+            }
+        }
         let links = ["world", "base_x_link", "base_y_link", "mobile_base_link"];
         let joints = ["base_x", "base_y", "base_yaw", "arm_mount"];
         for name in links {
@@ -259,36 +292,36 @@ impl RobotDescription {
             lin,
         );
         mount_joint.origin = mount;
-        self.joints.splice(
-            0..0,
-            [
-                joint(
-                    "base_x",
-                    JointKind::Prismatic,
-                    "world",
-                    "base_x_link",
-                    Vector3::x(),
-                    lin,
-                ),
-                joint(
-                    "base_y",
-                    JointKind::Prismatic,
-                    "base_x_link",
-                    "base_y_link",
-                    Vector3::y(),
-                    lin,
-                ),
-                joint(
-                    "base_yaw",
-                    JointKind::Revolute,
-                    "base_y_link",
-                    "mobile_base_link",
-                    Vector3::z(),
-                    yaw,
-                ),
-                mount_joint,
-            ],
-        );
+        let mut generated = vec![
+            joint(
+                "base_x",
+                JointKind::Prismatic,
+                "world",
+                "base_x_link",
+                Vector3::x(),
+                lin,
+            ),
+            joint(
+                "base_y",
+                JointKind::Prismatic,
+                "base_x_link",
+                "base_y_link",
+                Vector3::y(),
+                lin,
+            ),
+            joint(
+                "base_yaw",
+                JointKind::Revolute,
+                "base_y_link",
+                "mobile_base_link",
+                Vector3::z(),
+                yaw,
+            ),
+        ];
+        if !world_root {
+            generated.push(mount_joint);
+        }
+        self.joints.splice(0..0, generated);
         self.check_tree()?;
         Ok(self)
     }

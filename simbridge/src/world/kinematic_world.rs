@@ -1,5 +1,5 @@
-use pathwise_shared::config::PathwiseConfig;
-use pathwise_shared::model::{ModelError, SerialChain};
+use pathwise_shared::config::{BaseKind, PathwiseConfig};
+use pathwise_shared::model::{planar_base_joints, ModelError, SerialChain};
 use pathwise_shared::{RobotState, MAX_DOF};
 
 /// A kinematic robot: every joint moves exactly at its (clamped) velocity command. With a
@@ -18,23 +18,20 @@ impl KinematicWorld {
     /// From the configuration: start pose, step, base type.
     pub fn new(cfg: &PathwiseConfig) -> Result<Self, ModelError> {
         let desc = cfg.robot_description()?;
-        let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)?;
+        let chain = cfg.robot_chain(&desc)?;
         let mut q = [0.0; MAX_DOF];
         for (i, v) in cfg.robot.start_q.iter().enumerate().take(chain.dof()) {
             q[i] = *v;
         }
-        let base = if cfg.sim.differential_base && cfg.robot.velocity_joints.len() >= 3 {
-            let idx = |n: &str| chain.joint_names.iter().position(|j| j == n);
-            match (
-                idx(&cfg.robot.velocity_joints[0]),
-                idx(&cfg.robot.velocity_joints[1]),
-                idx(&cfg.robot.velocity_joints[2]),
-            ) {
-                (Some(x), Some(y), Some(t)) => Some([x, y, t]),
-                _ => None,
+        let base = match (cfg.robot.base, planar_base_joints(&chain)) {
+            (BaseKind::Differential, Some(names)) => {
+                let idx = |n: &str| chain.joint_names.iter().position(|j| j == n);
+                match (idx(&names[0]), idx(&names[1]), idx(&names[2])) {
+                    (Some(x), Some(y), Some(t)) => Some([x, y, t]),
+                    _ => None,
+                }
             }
-        } else {
-            None
+            _ => None,
         };
         Ok(Self {
             chain,

@@ -47,7 +47,7 @@ impl SimWorld {
     /// Builds the world described by `cfg`.
     pub fn new(cfg: &PathwiseConfig) -> Result<Self, WorldError> {
         let desc: RobotDescription = cfg.robot_description()?;
-        let chain = SerialChain::new(&desc, Some(&cfg.robot.root_link), &cfg.robot.tip_link)?;
+        let chain = cfg.robot_chain(&desc)?;
         if chain.dof() > MAX_DOF {
             return Err(WorldError::Mismatch(format!(
                 "the chain has {} joints, at most {MAX_DOF} are supported",
@@ -64,17 +64,22 @@ impl SimWorld {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -9.81);
         physics.integration_parameters.dt = cfg.sim.dt as f32;
-        // the hand is everything from the tip's parent link on (finger and hook)
-        let hand_link = chain
-            .elements
-            .iter()
-            .rev()
-            .find(|e| {
-                desc.link(&e.child)
-                    .is_some_and(|l| !l.collisions.is_empty())
-            })
-            .map(|e| e.child.clone())
-            .unwrap_or_else(|| chain.tip.clone());
+        // the hand is everything from `manipulation.hand_link` on (finger and hook); a robot
+        // without one has its last link with collision shapes take the hand's friction
+        let hand_link = if cfg.manipulation.hand_link.is_empty() {
+            chain
+                .elements
+                .iter()
+                .rev()
+                .find(|e| {
+                    desc.link(&e.child)
+                        .is_some_and(|l| !l.collisions.is_empty())
+                })
+                .map(|e| e.child.clone())
+                .unwrap_or_else(|| chain.tip.clone())
+        } else {
+            cfg.manipulation.hand_link.clone()
+        };
         let robot = RobotSim::build(
             &mut physics,
             &desc,
