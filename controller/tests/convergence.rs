@@ -50,6 +50,8 @@ fn params(nu: usize, rollouts: usize, steps: usize, threads: usize) -> MppiParam
         threads,
         pin_threads: false,
         seed: 7,
+        iteration_budget_ms: 0.0,
+        max_rollouts: rollouts,
     }
 }
 

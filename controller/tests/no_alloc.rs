@@ -47,8 +47,25 @@ fn an_iteration_allocates_nothing_after_warm_up() {
         pin_threads: false,
         ..MppiParams::default()
     };
+    for (what, params) in [
+        ("a fixed K", p.clone()),
+        (
+            "K sized to a time budget",
+            MppiParams {
+                iteration_budget_ms: 0.5,
+                max_rollouts: 256,
+                ..p
+            },
+        ),
+    ] {
+        let allocs = allocations_in_500_iterations(params);
+        assert_eq!(allocs, 0, "allocations in 500 iterations with {what}");
+    }
+}
+
+fn allocations_in_500_iterations(p: MppiParams) -> u64 {
     let mut mppi = Mppi::new(p, || Integrators);
-    let allocs = mppi.with_pool(|mppi| {
+    mppi.with_pool(|mppi| {
         common::mark_planner_threads();
         let mut x = vec![1.0, -1.0, 0.5, 0.2];
         for i in 0..20 {
@@ -60,6 +77,5 @@ fn an_iteration_allocates_nothing_after_warm_up() {
                 x[0] += 0.013 * mppi.solution()[0];
             }
         })
-    });
-    assert_eq!(allocs, 0, "allocations in 500 iterations");
+    })
 }

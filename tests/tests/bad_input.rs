@@ -118,6 +118,16 @@ fn bad_planner_parameters_are_refused_with_key_and_range() {
             "planner.filter_window[0]",
         ),
         ("rollouts = 200", "rollouts = 0", "planner.rollouts"),
+        (
+            "[planner]\n",
+            "[planner]\niteration_budget_ms = -1.0\n",
+            "planner.iteration_budget_ms",
+        ),
+        (
+            "[planner]\n",
+            "[planner]\niteration_budget_ms = 5.0\nmax_rollouts = 50\n",
+            "planner.max_rollouts",
+        ),
         ("[planner]\n", "[planner]\nmomentum = 0.5\n", "momentum"),
     ];
     for (i, (from, to, key)) in cases.iter().enumerate() {

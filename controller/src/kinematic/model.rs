@@ -170,10 +170,8 @@ impl Dynamics for KinematicManipulator {
             }
             BaseKind::Fixed => 0.0,
         };
-        if w != 0.0 {
-            s.base[2] += w * dt;
-            s.sin_cos[MAX_ARM_DOF] = rotate(s.sin_cos[MAX_ARM_DOF], w * dt);
-        }
+        s.base[2] += w * dt;
+        s.sin_cos[MAX_ARM_DOF] = rotate(s.sin_cos[MAX_ARM_DOF], w * dt);
         let b = self.base_inputs();
         for i in 0..self.n {
             let d = u[b + i] * dt;

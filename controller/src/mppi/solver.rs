@@ -36,6 +36,8 @@ pub struct IterationStats {
     pub cost_nominal: f64,
     /// Stage times.
     pub times: StageTimes,
+    /// Rollouts run (K: `rollouts`, or sized to `iteration_budget_ms`).
+    pub rollouts: usize,
     /// Rollout steps simulated.
     pub rollout_steps: u64,
 }
@@ -86,8 +88,10 @@ pub struct Mppi<D: Dynamics> {
     p: MppiParams,
     nu: usize,
     n: usize,
+    /// Rollouts of this iteration.
     k: usize,
-    n_cached: usize,
+    /// Time budget sizing K, with its running estimates.
+    budget: RolloutBudget,
     pool: std::sync::Arc<rayon::ThreadPool>,
     workers: PerThread<D>,
     u: Vec<f64>,
@@ -135,8 +139,8 @@ impl<D: Dynamics> Mppi<D> {
         );
         let n = params.steps();
         let k = params.rollouts;
-        let n_cached =
-            ((k as f64 * params.cached_fraction).floor() as usize).min(k.saturating_sub(1));
+        let budget = RolloutBudget::new(&params);
+        let k_max = budget.max_rollouts;
         let pin = params.pin_threads;
         let cores = core_affinity::get_core_ids().unwrap_or_default();
         let pool = rayon::ThreadPoolBuilder::new()
@@ -178,17 +182,17 @@ impl<D: Dynamics> Mppi<D> {
             nu,
             n,
             k,
-            n_cached,
+            budget,
             pool,
             workers,
             z: vec![0.0; n * nu],
-            v: vec![0.0; k * n * nu],
-            v_prev: vec![0.0; k * n * nu],
-            costs: vec![0.0; k],
-            modified: vec![0.0; k],
-            weights: vec![0.0; k],
-            order: (0..k).collect(),
-            cached: vec![0; n_cached],
+            v: vec![0.0; k_max * n * nu],
+            v_prev: vec![0.0; k_max * n * nu],
+            costs: vec![0.0; k_max],
+            modified: vec![0.0; k_max],
+            weights: vec![0.0; k_max],
+            order: (0..k_max).collect(),
+            cached: vec![0; cached_count(k_max, params.cached_fraction)],
             cache_valid: 0,
             cache_shift: 0.0,
             history: vec![0.0; history_len * nu],
@@ -301,8 +305,13 @@ impl<D: Dynamics> Mppi<D> {
         drop(stage);
         // noise is drawn inside the rollout workers, so sampling and rollout are one stage
         let stage = tracing::trace_span!("sample_rollout").entered();
+        self.k = self.budget.rollouts();
         let (nu, n, k) = (self.nu, self.n, self.k);
         let len = n * nu;
+        // the cache lists the best of last time first: a smaller K keeps the best of them
+        self.cache_valid = self
+            .cache_valid
+            .min(cached_count(k, self.p.cached_fraction));
         let iteration = self.stats.iteration;
         // every worker's state slot exists before the rollouts: with work stealing a thread
         // may run its first rollout long after warm-up, and must not allocate the slot then
@@ -319,8 +328,8 @@ impl<D: Dynamics> Mppi<D> {
             let (std, lo, hi) = (&self.std, &self.p.input_min, &self.p.input_max);
             let (seed, dt) = (self.p.seed, self.p.dt);
             let workers = &self.workers;
-            let v = &mut self.v;
-            let costs = &mut self.costs;
+            let v = &mut self.v[..k * len];
+            let costs = &mut self.costs[..k];
             // small chunks, stolen dynamically: cached and noise-free rollouts cost less than
             // sampled ones, so a static split would leave one thread idle
             let mut body = || {
@@ -390,7 +399,7 @@ impl<D: Dynamics> Mppi<D> {
             }
             self.modified[r] = self.costs[r] + gamma * extra;
         }
-        adaptive_weights(&self.modified, self.p.h, &mut self.weights);
+        adaptive_weights(&self.modified[..k], self.p.h, &mut self.weights[..k]);
         let t_weights = Instant::now();
         drop(stage);
         let stage = tracing::trace_span!("update").entered();
@@ -401,8 +410,8 @@ impl<D: Dynamics> Mppi<D> {
             momentum_update(
                 &mut self.u,
                 &mut self.z,
-                &self.v,
-                &self.weights,
+                &self.v[..k * len],
+                &self.weights[..k],
                 alpha,
                 beta,
             );
@@ -414,12 +423,13 @@ impl<D: Dynamics> Mppi<D> {
         // keep the best rollouts for the next iteration's warm start: this iteration's samples
         // become the previous ones, and the cache lists the best rows of them
         std::mem::swap(&mut self.v, &mut self.v_prev);
-        if self.n_cached > 0 {
+        let n_cached = cached_count(k, self.p.cached_fraction);
+        if n_cached > 0 {
             let modified = &self.modified;
-            self.order
-                .sort_unstable_by(|a, b| modified[*a].total_cmp(&modified[*b]).then(a.cmp(b)));
-            self.cached.copy_from_slice(&self.order[..self.n_cached]);
-            self.cache_valid = self.n_cached;
+            let order = &mut self.order[..k];
+            order.sort_unstable_by(|a, b| modified[*a].total_cmp(&modified[*b]).then(a.cmp(b)));
+            self.cached[..n_cached].copy_from_slice(&order[..n_cached]);
+            self.cache_valid = n_cached;
             for (i, o) in self.order.iter_mut().enumerate() {
                 *o = i;
             }
@@ -430,7 +440,7 @@ impl<D: Dynamics> Mppi<D> {
         self.smooth();
         let t_filter = Instant::now();
         drop(stage);
-        let finite = self.costs.iter().filter(|c| c.is_finite());
+        let finite = self.costs[..k].iter().filter(|c| c.is_finite());
         let (mut sum, mut cnt, mut min) = (0.0, 0usize, f64::INFINITY);
         for c in finite {
             sum += c;
@@ -438,6 +448,11 @@ impl<D: Dynamics> Mppi<D> {
             min = min.min(*c);
         }
         let us = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e6;
+        self.budget.record(
+            k,
+            us(t_shift, t_roll),
+            us(t_start, t_shift) + us(t_roll, t_filter),
+        );
         self.stats = IterationStats {
             iteration: iteration + 1,
             cost_min: min,
@@ -450,6 +465,7 @@ impl<D: Dynamics> Mppi<D> {
                 update_us: us(t_weights, t_update),
                 filter_us: us(t_update, t_filter),
             },
+            rollouts: k,
             rollout_steps: (k * n) as u64,
         };
         self.stats
@@ -503,5 +519,133 @@ impl<D: Dynamics> Mppi<D> {
             w.model.step(x, ui, self.p.dt);
             visit(i, x, ui);
         }
+    }
+}
+
+/// Rollouts kept for the next warm start out of `k` (at most `k - 1`: the noise-free rollout
+/// is always re-run).
+fn cached_count(k: usize, fraction: f64) -> usize {
+    ((k as f64 * fraction).floor() as usize).min(k.saturating_sub(1))
+}
+
+/// Sizes K to `iteration_budget_ms` from running means of the time per rollout and of the
+/// rest of the iteration. The rollout stage costs about c0 + K c1 (forking, then K rollouts
+/// over the threads); sizing K = budget / (time / K) of the last K has its fixed point at
+/// c0 + K c1 = budget, so the estimate needs no model of the fork cost.
+#[derive(Debug, Clone, Copy)]
+struct RolloutBudget {
+    /// The rollout stage's share of the budget (us); 0: off.
+    budget_us: f64,
+    min_rollouts: usize,
+    max_rollouts: usize,
+    /// Running mean of the rollout stage's time per rollout (us); NaN before the first.
+    per_rollout_us: f64,
+    /// Running mean of the other stages' time (us).
+    other_us: f64,
+}
+
+impl RolloutBudget {
+    /// Weight of the newest iteration in the running means: about five iterations' memory,
+    /// quick to follow a change of load and smoothing one slow iteration.
+    const SMOOTHING: f64 = 0.2;
+    /// Most K may grow by from one iteration to the next.
+    const MAX_GROWTH: f64 = 1.5;
+
+    fn new(p: &MppiParams) -> Self {
+        let on = p.iteration_budget_ms > 0.0;
+        Self {
+            budget_us: p.iteration_budget_ms * 1e3,
+            min_rollouts: p.rollouts,
+            max_rollouts: if on {
+                p.max_rollouts.max(p.rollouts)
+            } else {
+                p.rollouts
+            },
+            per_rollout_us: f64::NAN,
+            other_us: 0.0,
+        }
+    }
+
+    /// K for the next iteration.
+    fn rollouts(&self) -> usize {
+        if self.budget_us <= 0.0 || !self.per_rollout_us.is_finite() {
+            return self.min_rollouts;
+        }
+        let fit = (self.budget_us - self.other_us).max(0.0) / self.per_rollout_us.max(1e-3);
+        let k = fit.floor().min(self.max_rollouts as f64) as usize;
+        k.clamp(self.min_rollouts, self.max_rollouts)
+    }
+
+    /// Records an iteration of `k` rollouts whose rollout stage took `rollout_us` and the
+    /// rest `other_us`.
+    fn record(&mut self, k: usize, rollout_us: f64, other_us: f64) {
+        if self.budget_us <= 0.0 || k == 0 {
+            return;
+        }
+        let unit = rollout_us / k as f64;
+        if self.per_rollout_us.is_finite() {
+            let a = Self::SMOOTHING;
+            // growth is bounded: a K sized from one fast iteration should not overshoot
+            let floor = self.per_rollout_us / Self::MAX_GROWTH;
+            self.per_rollout_us = (1.0 - a) * self.per_rollout_us + a * unit.max(floor);
+            self.other_us = (1.0 - a) * self.other_us + a * other_us;
+        } else {
+            self.per_rollout_us = unit;
+            self.other_us = other_us;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn budget(ms: f64, min: usize, max: usize) -> RolloutBudget {
+        RolloutBudget::new(&MppiParams {
+            rollouts: min,
+            max_rollouts: max,
+            iteration_budget_ms: ms,
+            ..MppiParams::default()
+        })
+    }
+
+    /// Runs `iterations` of a rollout stage costing `fork_us + k * per_us` and other stages
+    /// `other_us`; returns the last K.
+    fn settle(b: &mut RolloutBudget, fork_us: f64, per_us: f64, other_us: f64) -> usize {
+        let mut k = b.rollouts();
+        for _ in 0..60 {
+            b.record(k, fork_us + k as f64 * per_us, other_us);
+            k = b.rollouts();
+        }
+        k
+    }
+
+    #[test]
+    fn without_a_budget_k_is_the_configured_rollouts() {
+        let mut b = budget(0.0, 20, 200);
+        assert_eq!(settle(&mut b, 100.0, 10.0, 50.0), 20);
+    }
+
+    #[test]
+    fn k_settles_where_the_iteration_fills_its_budget_and_follows_a_slower_machine() {
+        let mut b = budget(1.0, 20, 200);
+        // 100 + 10 K + 50 = 1000 us at K = 85
+        let k = settle(&mut b, 100.0, 10.0, 50.0);
+        assert!((83..=85).contains(&k), "K = {k}");
+        // twice the time per rollout: 100 + 20 K + 50 = 1000 at K = 42
+        let k = settle(&mut b, 100.0, 20.0, 50.0);
+        assert!((41..=43).contains(&k), "K = {k}");
+    }
+
+    #[test]
+    fn k_stays_within_its_bounds() {
+        let mut b = budget(1.0, 20, 60);
+        assert_eq!(settle(&mut b, 0.0, 1.0, 0.0), 60, "a fast model is capped");
+        let mut b = budget(1.0, 20, 60);
+        assert_eq!(
+            settle(&mut b, 0.0, 500.0, 0.0),
+            20,
+            "a slow one keeps its minimum"
+        );
     }
 }

@@ -100,6 +100,7 @@ pub fn control_loop<P: Problem>(
     let mut seq = 0u64;
     let mut times_ms: Vec<f64> = pathwise_shared::rt::prefaulted_vec(1 << 16);
     let mut stage: Vec<[f64; 5]> = pathwise_shared::rt::prefaulted_vec(1 << 16);
+    let mut rollouts: Vec<usize> = pathwise_shared::rt::prefaulted_vec(1 << 16);
     // systemd (Type=notify): ready once serving tasks, watchdog fed per iteration and while
     // idle
     let mut notifier = pathwise_shared::sd_notify::Notifier::from_env();
@@ -221,6 +222,7 @@ pub fn control_loop<P: Problem>(
         if times_ms.len() < times_ms.capacity() {
             times_ms.push(ms);
             stage.push(stage_us);
+            rollouts.push(st.rollouts);
         }
         let mut stats = PlannerStats {
             header: Header::new(seq, producer, state.header.stamp_ns),
@@ -230,7 +232,7 @@ pub fn control_loop<P: Problem>(
             cost_min: st.cost_min,
             cost_nominal: st.cost_nominal,
             stage_us,
-            rollouts: mppi.params().rollouts as u32,
+            rollouts: st.rollouts as u32,
             horizon_steps: n as u32,
             threads: mppi.params().threads as u32,
             ..PlannerStats::default()
@@ -262,6 +264,7 @@ pub fn control_loop<P: Problem>(
     Ok(ControllerSummary::from_samples(
         &times_ms,
         &stage,
+        &rollouts,
         mppi.params(),
         n,
     ))

@@ -79,7 +79,7 @@ pub struct ControllerSummary {
     pub iteration_ms: [f64; 3],
     /// Iterations per wall second at the median iteration time.
     pub rate_hz_p50: f64,
-    /// Rollouts, horizon steps, threads.
+    /// Rollouts per iteration (the median under `planner.iteration_budget_ms`).
     pub rollouts: usize,
     /// Horizon steps.
     pub horizon_steps: usize,
@@ -93,10 +93,11 @@ pub struct ControllerSummary {
 }
 
 impl ControllerSummary {
-    /// From per-iteration wall times (ms) and stage times (us).
+    /// From per-iteration wall times (ms), stage times (us) and rollout counts.
     pub fn from_samples(
         times_ms: &[f64],
         stage: &[[f64; 5]],
+        rollouts: &[usize],
         p: &MppiParams,
         steps: usize,
     ) -> Self {
@@ -115,11 +116,13 @@ impl ControllerSummary {
             *slot = v.get(v.len() / 2).copied().unwrap_or(0.0);
         }
         let p50 = pick(0.5);
+        let mut ks = rollouts.to_vec();
+        ks.sort_unstable();
         Self {
             iterations: times_ms.len() as u64,
             iteration_ms: [p50, pick(0.99), sorted.last().copied().unwrap_or(0.0)],
             rate_hz_p50: if p50 > 0.0 { 1e3 / p50 } else { 0.0 },
-            rollouts: p.rollouts,
+            rollouts: ks.get(ks.len() / 2).copied().unwrap_or(p.rollouts),
             horizon_steps: steps,
             threads: p.threads,
             stage_us_p50: stage_p50,
@@ -194,9 +197,16 @@ where
     let n_joints = problem.joint_map().n;
     let mut mppi = Mppi::new(params.clone(), move || model.clone());
     let period_ns = (1e9 / cfg.kinematic.sim_rate_hz).round() as i64;
+    let rollouts = if params.iteration_budget_ms > 0.0 {
+        format!(
+            "{}..={} rollouts in {} ms",
+            params.rollouts, params.max_rollouts, params.iteration_budget_ms
+        )
+    } else {
+        format!("{} rollouts", params.rollouts)
+    };
     tracing::info!(
-        "controller: MPPI {} rollouts x {} steps of {} s, {} threads, model {model_name}, {} clock (prefix '{}')",
-        params.rollouts,
+        "controller: MPPI {rollouts} x {} steps of {} s, {} threads, model {model_name}, {} clock (prefix '{}')",
         params.steps(),
         params.dt,
         params.threads,

@@ -54,6 +54,15 @@ pub struct MppiParams {
     /// Noise seed: the same seed and inputs give the same plan whatever the thread count.
     /// Default 1.
     pub seed: u64,
+    /// Time (ms) one solver iteration may take. Above 0, each iteration runs as many rollouts
+    /// as the measured time per rollout of the iterations before fits into it (at least
+    /// `rollouts`, at most `max_rollouts`), so a faster model or a quieter machine buys more
+    /// samples; plans then depend on the machine's speed as well as the seed. 0 keeps K at
+    /// `rollouts`. Default 0.
+    pub iteration_budget_ms: f64,
+    /// Most rollouts an iteration under `iteration_budget_ms` runs; the solver's buffers are
+    /// sized to it at start. Default 200.
+    pub max_rollouts: usize,
 }
 
 impl Default for MppiParams {
@@ -75,6 +84,8 @@ impl Default for MppiParams {
             threads: 2,
             pin_threads: true,
             seed: 1,
+            iteration_budget_ms: 0.0,
+            max_rollouts: 200,
         }
     }
 }
@@ -97,6 +108,21 @@ impl MppiParams {
         };
         if self.rollouts < 1 || self.rollouts > 100_000 {
             return bad("rollouts", &self.rollouts, "1 ..= 100000".into());
+        }
+        if !(self.iteration_budget_ms >= 0.0 && self.iteration_budget_ms <= 10_000.0) {
+            return bad(
+                "iteration_budget_ms",
+                &self.iteration_budget_ms,
+                "0 (off) ..= 10000".into(),
+            );
+        }
+        if self.iteration_budget_ms > 0.0 && !(self.rollouts..=100_000).contains(&self.max_rollouts)
+        {
+            return bad(
+                "max_rollouts",
+                &self.max_rollouts,
+                format!("rollouts ({}) ..= 100000", self.rollouts),
+            );
         }
         if !(self.dt > 0.0 && self.dt <= 1.0) {
             return bad("dt", &self.dt, "0 < dt <= 1".into());
