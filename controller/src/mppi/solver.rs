@@ -88,8 +88,6 @@ pub struct Mppi<D: Dynamics> {
     p: MppiParams,
     nu: usize,
     n: usize,
-    /// Rollouts of this iteration.
-    k: usize,
     /// Time budget sizing K, with its running estimates.
     budget: RolloutBudget,
     pool: std::sync::Arc<rayon::ThreadPool>,
@@ -138,7 +136,6 @@ impl<D: Dynamics> Mppi<D> {
                 .collect(),
         );
         let n = params.steps();
-        let k = params.rollouts;
         let budget = RolloutBudget::new(&params);
         let k_max = budget.max_rollouts;
         let pin = params.pin_threads;
@@ -181,7 +178,6 @@ impl<D: Dynamics> Mppi<D> {
         Self {
             nu,
             n,
-            k,
             budget,
             pool,
             workers,
@@ -305,8 +301,7 @@ impl<D: Dynamics> Mppi<D> {
         drop(stage);
         // noise is drawn inside the rollout workers, so sampling and rollout are one stage
         let stage = tracing::trace_span!("sample_rollout").entered();
-        self.k = self.budget.rollouts();
-        let (nu, n, k) = (self.nu, self.n, self.k);
+        let (nu, n, k) = (self.nu, self.n, self.budget.rollouts());
         let len = n * nu;
         // the cache lists the best of last time first: a smaller K keeps the best of them
         self.cache_valid = self
