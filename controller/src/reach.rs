@@ -1,6 +1,8 @@
 //! The target-reaching task's cost: SE(3) tracking (eq. 25), joint limits (eq. 27), arm reach
-//! (eq. 28) and obstacles (eq. 26), over the kinematic model's states.
+//! (eq. 28), the end effector's obstacle spheres (eq. 26) and every link's clearance from the
+//! scene and from itself ([`WholeBodyClearance`]), over the kinematic model's states.
 
+use crate::collision::WholeBodyClearance;
 use crate::costs::{JointLimitCost, ObstacleCost, ReachCost, Se3Tracking};
 use crate::kinematic::{Frame, KinematicManipulator, KinematicState, MAX_ARM_DOF};
 use crate::model::Cost;
@@ -14,6 +16,9 @@ pub struct ReachTaskCost {
     joint_limits: JointLimitCost,
     reach: ReachCost,
     obstacles: ObstacleCost,
+    /// Every link's clearance from the scene's obstacles and from the other links (none:
+    /// not checked).
+    pub collision: Option<WholeBodyClearance>,
     lower: [f64; MAX_ARM_DOF],
     upper: [f64; MAX_ARM_DOF],
     n: usize,
@@ -47,6 +52,7 @@ impl ReachTaskCost {
                 weight: cfg.obstacle_weight,
                 spheres: cfg.obstacles.clone(),
             },
+            collision: None,
             lower,
             upper,
             n: model.arm_dof(),
@@ -68,8 +74,12 @@ impl ReachTaskCost {
 
 impl Cost<KinematicState> for ReachTaskCost {
     #[inline]
-    fn stage(&self, x: &KinematicState, _u: &[f64], _i: usize) -> f64 {
+    fn stage(&self, x: &KinematicState, _u: &[f64], i: usize) -> f64 {
         let n = self.n;
+        let clearance = match &self.collision {
+            Some(c) => c.cost(x, i),
+            None => 0.0,
+        };
         self.tracking.cost(&x.ee)
             + self
                 .joint_limits
@@ -80,5 +90,6 @@ impl Cost<KinematicState> for ReachTaskCost {
             } else {
                 self.obstacles.cost(&x.ee.p)
             }
+            + clearance
     }
 }

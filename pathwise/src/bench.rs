@@ -55,6 +55,13 @@ pub struct RolloutBenchArgs {
     /// Print JSON (the only format; kept for the documented command line).
     #[arg(long)]
     pub json: bool,
+    /// Kinematic model: the obstacles of this scene (as `sim reach --scene` takes it) in the
+    /// whole-body clearance cost, where they stand at the start.
+    #[arg(long)]
+    pub scene: Option<String>,
+    /// Kinematic model: the self-collision term on (`collision.self_collision`).
+    #[arg(long)]
+    pub self_collision: bool,
 }
 
 /// Arguments of `bench tracker`.
@@ -257,6 +264,15 @@ pub struct ReachProblem {
 
 /// See [`ReachProblem`].
 pub fn reach_problem() -> Result<ReachProblem, String> {
+    reach_problem_with(None, false)
+}
+
+/// [`reach_problem`] with the whole-body clearance cost: the obstacles of `scene` where they
+/// stand at the start, and the self-collision term when `self_collision`.
+pub fn reach_problem_with(
+    scene: Option<&crate::scenarios::Scenario>,
+    self_collision: bool,
+) -> Result<ReachProblem, String> {
     use pathwise_controller::kinematic::KinematicManipulator;
     use pathwise_controller::reach::ReachTaskCost;
     use pathwise_shared::config::PathwiseConfig;
@@ -276,6 +292,24 @@ pub fn reach_problem() -> Result<ReachProblem, String> {
     let mut cost = ReachTaskCost::new(&cfg.reach, &model);
     cost.set_target([1.2, 0.6, 0.6], [1.0, 0.0, 0.0, 0.0]);
     let x0 = model.state([0.0; 3], &cfg.robot.start_q[3..]);
+    let mut cfg = cfg;
+    if let Some(s) = scene {
+        cfg.scene.obstacle = s.obstacles.clone();
+    }
+    cfg.collision.self_collision = self_collision;
+    if scene.is_some() || self_collision {
+        use pathwise_controller::collision::WholeBodyClearance;
+        let mut c = WholeBodyClearance::from_config(&cfg, &desc, &model, &cfg.robot.start_q[3..])
+            .map_err(|e| err(&e))?
+            .ok_or("collision.obstacles is off")?;
+        let obstacles = pathwise_shared::ObstacleStates::from_scene(
+            &cfg.scene,
+            0.0,
+            pathwise_shared::Header::default(),
+        );
+        c.scene.update(&obstacles, 0.0);
+        cost.collision = Some(c);
+    }
     Ok(ReachProblem {
         cfg,
         model,
@@ -357,8 +391,12 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
         ));
     }
     let mut extra = json!({});
+    let scene = a.scene.as_deref().map(crate::scenarios::load).transpose()?;
+    if (scene.is_some() || a.self_collision) && !kinematic {
+        return Err("--scene and --self-collision: the kinematic model only".into());
+    }
     let (times, stages) = if kinematic {
-        let p = reach_problem()?;
+        let p = reach_problem_with(scene.as_ref(), a.self_collision)?;
         let mut params = p.cfg.planner.clone();
         params.rollouts = a.rollouts;
         params.threads = a.threads;
@@ -390,6 +428,8 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
     let steps = (a.rollouts * a.horizon_steps) as f64;
     let mut out = json!({
         "model": a.model,
+        "scene": a.scene,
+        "self_collision": a.self_collision,
         "rollouts": a.rollouts,
         "horizon": a.horizon_steps,
         "threads": a.threads,

@@ -19,6 +19,7 @@ pub mod report;
 pub mod robot_init;
 #[cfg(feature = "ros2")]
 pub mod ros2;
+pub mod scenarios;
 pub mod scene;
 pub mod sim_cycles;
 pub mod sim_door;

@@ -72,6 +72,7 @@ pub fn build(
             "max_measured_velocity_joint": b.max_measured_velocity_joint,
             "max_measured_velocity_at_s": b.max_measured_velocity_at_s,
             "link_contact_s": b.link_contact_s,
+            "obstacles": b.obstacles,
             "max_position_limit_violation": b.max_position_limit_violation,
             "stats_available": o.bridge.is_some(),
         },
@@ -141,6 +142,7 @@ pub fn planner_json(
                          "weights": c.stage_us_p50[2], "update": c.stage_us_p50[3],
                          "filter": c.stage_us_p50[4]},
         "sim_rate_hz": sim_rate_hz,
+        "obstacles_rejected": c.obstacles_rejected,
         "stats_available": available,
     })
 }

@@ -48,6 +48,11 @@ pub struct SimDoorArgs {
     /// drawn from the seed (the success protocol of `experiments success`).
     #[arg(long)]
     pub start_jitter: bool,
+    /// Obstacles around the robot: the built-in `cabinet` (beside the door's free edge) or a
+    /// TOML file of `[[obstacle]]` tables; the report gives every link's smallest clearance
+    /// and every contact, and a contact fails the run.
+    #[arg(long)]
+    pub scene: Option<String>,
     /// Simulated seconds the object must stay within tolerance before the run ends.
     #[arg(long, default_value_t = 0.5)]
     pub hold: f64,
@@ -254,6 +259,10 @@ fn resolve_config(
     if let Some(s) = args.seed {
         cfg.planner.seed = s;
     }
+    if let Some(name) = &args.scene {
+        let scenario = crate::scenarios::load(name)?;
+        cfg.scene.obstacle.extend(scenario.obstacles);
+    }
     if args.start_jitter {
         // the base's start pose, uniformly within +-0.2 m and +-0.3 rad, from the seed
         let mut z = cfg.planner.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
@@ -388,7 +397,9 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
     let ctl = finish(node, &controller_stats, &opts, &mut outcome);
     let t = outcome.tracker.clone().unwrap_or_default();
     let task_ok = success_at.is_some();
+    let obstacles = outcome.bridge.as_ref().and_then(|b| b.obstacles.clone());
     let ok = task_ok
+        && obstacles.as_ref().is_none_or(|o| o.contacts.is_empty())
         && t.max_velocity_ratio <= 1.0
         && outcome.tracker.is_some()
         && outcome.unexpected_exits.is_empty()
@@ -415,6 +426,7 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
             "controller_status": controller_status,
             "disturbance": disturbance,
             "timeline": timeline_path.display().to_string(),
+            "scene": args.scene,
         }),
         crate::report::planner_json(&c, ctl.is_some(), cfg.kinematic.sim_rate_hz),
         &outcome,
@@ -422,6 +434,9 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
     );
     let path = args.common.report_path(&opts.run_dir);
     crate::report::write(&path, &report)?;
+    if let Some(o) = &obstacles {
+        eprintln!("{}", crate::scenarios::clearance_line(o));
+    }
     eprintln!(
         "sim door: {} — {} at {:.3} (target {:.2} +- {:.2}){} in {:.1} s simulated ({:.1} s wall); planner {} p50 {:.2} ms ({:.0} Hz); max velocity ratio {:.2}; report {}",
         if ok { "OK" } else { "FAILED" },

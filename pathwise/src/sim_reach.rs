@@ -94,6 +94,12 @@ pub struct SimReachArgs {
     /// The simulated world: kinematic (default of the reaching task) or physics.
     #[arg(long)]
     pub world: Option<pathwise_shared::config::SimModel>,
+    /// Obstacles around the robot: a built-in scene (table-and-wall, person) with the
+    /// targets it is made for (unless --targets names others), or a TOML file of
+    /// `[[obstacle]]` tables. In the physics world they are bodies the robot can hit; the
+    /// report gives every link's smallest clearance and every contact.
+    #[arg(long)]
+    pub scene: Option<String>,
     /// Flags every `sim` command takes.
     #[command(flatten)]
     pub common: crate::cli::SimCommon,
@@ -257,6 +263,11 @@ impl ReachObserver {
 
 /// Runs the command; returns the exit code.
 pub fn run(args: &SimReachArgs) -> Result<i32, String> {
+    let scenario = args
+        .scene
+        .as_deref()
+        .map(crate::scenarios::load)
+        .transpose()?;
     let targets = match &args.targets {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
@@ -273,7 +284,10 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
             }
             f.target
         }
-        None => default_targets(),
+        None => match &scenario {
+            Some(s) if !s.targets.is_empty() => s.targets.clone(),
+            _ => default_targets(),
+        },
     };
     if targets.is_empty() {
         return Err("no targets".into());
@@ -318,6 +332,16 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
             std::fs::write(&p, text).map_err(|e| e.to_string())?;
             p
         }
+    };
+    let config_file = match &scenario {
+        Some(s) => {
+            let text = std::fs::read_to_string(&config_file)
+                .map_err(|e| format!("{}: {e}", config_file.display()))?;
+            let out = opts.run_dir.join("scene.toml");
+            crate::scenarios::write_config(&text, &config_file, s, &out)?;
+            out
+        }
+        None => config_file,
     };
     let cfg = PathwiseConfig::load(Some(&config_file)).map_err(|e| e.to_string())?;
     opts.config = Some(config_file);
@@ -375,7 +399,10 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
     let ctl = finish(node, &controller_stats, &opts, &mut outcome);
     let reachable_ok = results.iter().all(|r| r.reached || r.unreachable);
     let t = outcome.tracker.clone().unwrap_or_default();
+    let obstacles = outcome.bridge.as_ref().and_then(|b| b.obstacles.clone());
+    let no_contact = obstacles.as_ref().is_none_or(|o| o.contacts.is_empty());
     let ok = reachable_ok
+        && no_contact
         && results.iter().any(|r| r.reached)
         && t.max_velocity_ratio <= 1.0
         && outcome.unexpected_exits.is_empty()
@@ -395,6 +422,7 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
             "reached": results.iter().filter(|r| r.reached).count(),
             "unreachable": results.iter().filter(|r| r.unreachable).count(),
             "sequence_done_s": done_at,
+            "scene": scenario.as_ref().map(|s| s.name.clone()),
         }),
         crate::report::planner_json(&c, ctl.is_some(), cfg.kinematic.sim_rate_hz),
         &outcome,
@@ -402,6 +430,9 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
     );
     let path = args.common.report_path(&opts.run_dir);
     crate::report::write(&path, &report)?;
+    if let Some(o) = &obstacles {
+        eprintln!("{}", crate::scenarios::clearance_line(o));
+    }
     eprintln!(
         "sim reach: {} — {}/{} targets reached ({} unreachable) in {:.1} s simulated ({:.1} s wall); planner p50 {:.2} ms ({:.0} Hz); report {}",
         if ok { "OK" } else { "FAILED" },

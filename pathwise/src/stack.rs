@@ -170,6 +170,8 @@ pub fn run_stack(
         ipc::latest_subscriber(&node, &names.plan()).map_err(|e| e.to_string())?;
     let cmd_sub: LatestSubscriber<Command> =
         ipc::latest_subscriber(&node, &names.command()).map_err(|e| e.to_string())?;
+    let obstacle_sub: LatestSubscriber<pathwise_shared::ObstacleStates> =
+        ipc::latest_subscriber(&node, &names.obstacles()).map_err(|e| e.to_string())?;
     let stats_sub: LatestSubscriber<TrackerStats> =
         ipc::latest_subscriber(&node, &names.tracker_stats()).map_err(|e| e.to_string())?;
     let planner_sub: LatestSubscriber<PlannerStats> =
@@ -230,6 +232,9 @@ pub fn run_stack(
             plans_seen += 1;
             scene.plan(&p);
             plan = Some(p);
+        }
+        if let Some(o) = ipc::take_latest(&obstacle_sub) {
+            scene.obstacles(&o);
         }
         if let Some(s) = ipc::take_latest(&stats_sub) {
             if s.header != stats.header {
@@ -342,7 +347,15 @@ pub fn run_stack(
     for r in roles.iter_mut().rev() {
         r.stop(Duration::from_secs(3));
     }
-    drop((state_sub, plan_sub, cmd_sub, stats_sub, planner_sub, node));
+    drop((
+        state_sub,
+        plan_sub,
+        cmd_sub,
+        obstacle_sub,
+        stats_sub,
+        planner_sub,
+        node,
+    ));
     drop(live);
     let recording = (recording.finish()?, scene.messages());
     if let Some(out) = &o.trace {

@@ -20,6 +20,6 @@ pub mod sd_notify;
 pub mod services;
 
 pub use messages::{
-    Command, Disturbance, Header, Plan, PlannerStats, RobotState, Task, TaskOutcome, TaskState,
-    TaskStatus, TrackerStats, MAX_DOF, MAX_KNOTS,
+    Command, Disturbance, Header, ObstacleState, ObstacleStates, Plan, PlannerStats, RobotState,
+    Task, TaskOutcome, TaskState, TaskStatus, TrackerStats, MAX_DOF, MAX_KNOTS,
 };

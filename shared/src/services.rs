@@ -49,6 +49,10 @@ impl ServiceNames {
     pub fn disturbance(&self) -> String {
         format!("{}/disturbance", self.prefix)
     }
+    /// The obstacles around the robot ([`crate::ObstacleStates`]), from the bridge.
+    pub fn obstacles(&self) -> String {
+        format!("{}/obstacles", self.prefix)
+    }
     /// Tracker statistics.
     pub fn tracker_stats(&self) -> String {
         format!("{}/tracker_stats", self.prefix)

@@ -11,13 +11,14 @@
 //! Watchdog: a command older than `sim.command_timeout_s` of the clock is not applied; the
 //! base gets zero velocity and the arm is damped to rest (as the Panda's reflex would stop it).
 
+use crate::obstacle_monitor::{ObstacleMonitor, ObstacleReport};
 use crate::world::{AnyWorld, WorldError};
 use iceoryx2::port::update_connections::UpdateConnections;
 use pathwise_shared::clock::{monotonic_ns, sleep_until_ns, ClockMode};
 use pathwise_shared::config::ConfigError;
 use pathwise_shared::ipc::{self, IpcError};
 use pathwise_shared::process::{ProcessArgs, ProcessSetup};
-use pathwise_shared::{Command, Disturbance, Header, Plan, RobotState, MAX_DOF};
+use pathwise_shared::{Command, Disturbance, Header, ObstacleStates, Plan, RobotState, MAX_DOF};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -119,6 +120,10 @@ pub struct BridgeSummary {
     /// the object, and where.
     #[serde(default)]
     pub link_contact_s: BTreeMap<String, BTreeMap<String, f64>>,
+    /// The links' clearance from the scene's obstacles and their contacts with them (none
+    /// without obstacles).
+    #[serde(default)]
+    pub obstacles: Option<ObstacleReport>,
 }
 
 /// Runs the bridge until SIGINT/SIGTERM or `--seconds` of simulated time.
@@ -135,6 +140,9 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     let cmd_sub = ipc::latest_subscriber::<Command>(&node, &names.command())?;
     let plan_sub = ipc::latest_subscriber::<Plan>(&node, &names.plan())?;
     let push_sub = ipc::latest_subscriber::<Disturbance>(&node, &names.disturbance())?;
+    let obstacle_pub = ipc::sole_publisher::<ObstacleStates>(&node, &names.obstacles())?;
+    let desc = cfg.robot_description().map_err(WorldError::from)?;
+    let mut monitor = ObstacleMonitor::new(&desc, world.chain(), &cfg.scene);
     let mut last_push = (0u64, 0u64);
     let gate_ns = args
         .planner_gate
@@ -201,6 +209,16 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
         state.started_wall_ns = pathwise_shared::clock::process_started_ns();
         state.wall_ns = monotonic_ns();
         let _ = state_pub.send_copy(state);
+        let run_s = summary.steps as f64 * cfg.sim.dt;
+        if let Some(m) = monitor.as_mut() {
+            // the obstacles where the world has them now, for the planner and the report
+            let _ = obstacle_pub.send_copy(ObstacleStates::from_scene(
+                &cfg.scene,
+                run_s,
+                Header::new(seq, producer, t_ns),
+            ));
+            m.observe(&state.q[..n], run_s);
+        }
         notifier.ready("publishing state");
         notifier.watchdog();
         let origin = if clock == ClockMode::Sim {
@@ -413,6 +431,7 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
             .or_insert(0.0);
         *seconds = seconds.max(*n as f64 * cfg.sim.dt);
     }
+    summary.obstacles = monitor.as_ref().map(|m| m.report(cfg.sim.dt));
     step_us.sort_by(f64::total_cmp);
     summary.step_us_p50 = step_us.get(step_us.len() / 2).copied().unwrap_or(0.0);
     if let Some(p) = &args.process.stats {

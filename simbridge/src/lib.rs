@@ -3,9 +3,10 @@
 //! The simulated "real world" of pathwise: the robot as a rapier3d multibody (base joints
 //! driven by velocity motors, as the Ridgeback takes `cmd_vel`; arm joints driven by torques on
 //! top of ideal gravity compensation, as the Panda's torque interface) and an articulated
-//! object, stepped at 1 kHz. [`world`] is the physics; [`bridge`] the process around it.
+//! object and the scene's obstacles, stepped at 1 kHz. [`world`] is the physics; [`bridge`] the process around it; [`obstacle_monitor`] measures the links' clearance from the obstacles.
 
 pub mod bridge;
+pub mod obstacle_monitor;
 pub mod world;
 
 pub use world::{SimWorld, WorldError};

@@ -152,7 +152,7 @@ impl Origin {
     }
 
     /// t * self.
-    #[inline]
+    #[inline(always)]
     fn apply_to(&self, t: &Frame) -> Frame {
         match self {
             Self::General(f) => t.mul(f),
@@ -253,33 +253,57 @@ impl FastChain {
     pub fn forward_sin_cos(&self, base: &Frame, q: &[f64], sc: &[(f64, f64)]) -> Frame {
         let mut t = *base;
         for (origin, motion) in &self.elements {
-            t = origin.apply_to(&t);
-            match *motion {
-                Motion::Fixed => {}
-                Motion::RevoluteZ(i) => {
-                    let (s, c) = sc[i];
-                    for row in 0..3 {
-                        let x = t.r[row * 3];
-                        let y = t.r[row * 3 + 1];
-                        t.r[row * 3] = x * c + y * s;
-                        t.r[row * 3 + 1] = -x * s + y * c;
-                    }
-                }
-                Motion::Revolute(i, a) => {
-                    let (s, c) = sc[i];
-                    t = t.mul(&Frame::axis_angle(a, s, c));
-                }
-                Motion::Prismatic(i, a) => {
-                    for row in 0..3 {
-                        t.p[row] += (t.r[row * 3] * a[0]
-                            + t.r[row * 3 + 1] * a[1]
-                            + t.r[row * 3 + 2] * a[2])
-                            * q[i];
-                    }
-                }
-            }
+            advance(&mut t, origin, *motion, q, sc);
         }
         t.mul(&self.tail)
+    }
+
+    /// Calls `f(0, base)`, then `f(k + 1, frame)` with the frame of each actuated joint
+    /// k's child link (`base * FK` up to it), in order; returns the tip frame. No allocation.
+    #[inline]
+    pub fn for_each_joint_frame(
+        &self,
+        base: &Frame,
+        q: &[f64],
+        sc: &[(f64, f64)],
+        mut f: impl FnMut(usize, &Frame),
+    ) -> Frame {
+        let mut t = *base;
+        f(0, &t);
+        for (k, (origin, motion)) in self.elements.iter().enumerate() {
+            advance(&mut t, origin, *motion, q, sc);
+            f(k + 1, &t);
+        }
+        t.mul(&self.tail)
+    }
+}
+
+/// `t` moved through one element: its origin, then its joint's motion.
+#[inline(always)]
+fn advance(t: &mut Frame, origin: &Origin, motion: Motion, q: &[f64], sc: &[(f64, f64)]) {
+    *t = origin.apply_to(t);
+    match motion {
+        Motion::Fixed => {}
+        Motion::RevoluteZ(i) => {
+            let (s, c) = sc[i];
+            for row in 0..3 {
+                let x = t.r[row * 3];
+                let y = t.r[row * 3 + 1];
+                t.r[row * 3] = x * c + y * s;
+                t.r[row * 3 + 1] = -x * s + y * c;
+            }
+        }
+        Motion::Revolute(i, a) => {
+            let (s, c) = sc[i];
+            *t = t.mul(&Frame::axis_angle(a, s, c));
+        }
+        Motion::Prismatic(i, a) => {
+            for row in 0..3 {
+                t.p[row] +=
+                    (t.r[row * 3] * a[0] + t.r[row * 3 + 1] * a[1] + t.r[row * 3 + 2] * a[2])
+                        * q[i];
+            }
+        }
     }
 }
 

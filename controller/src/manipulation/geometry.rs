@@ -276,6 +276,36 @@ impl OrientedBox {
         if (da + db - norm(ld)) / 2.0 > radius {
             return None;
         }
+        let (t, d) = self.golden_section(at);
+        (d < da.min(db) - 1e-4 && d < radius).then(|| add(a, scale(sub(b, a), t)))
+    }
+
+    /// Smallest signed distance of the segment `a`-`b` from the box (negative inside):
+    /// the distance is convex along a segment, so a golden-section search of it in the
+    /// box's frame (ten evaluations, to 0.5 % of the length) with both ends. The distance
+    /// changes at most as fast as the point moves, so (d(a) + d(b) - |b - a|) / 2 bounds it
+    /// from below: a segment whose bound exceeds `skip_beyond` is answered by it without the
+    /// search.
+    #[inline]
+    pub fn segment_distance(&self, a: V3, b: V3, skip_beyond: f64) -> f64 {
+        let la = self.in_box_axes(sub(a, self.centre));
+        let ld = self.in_box_axes(sub(b, a));
+        let at = |t: f64| [la[0] + t * ld[0], la[1] + t * ld[1], la[2] + t * ld[2]];
+        let (da, db) = (
+            self.signed_distance_local(la),
+            self.signed_distance_local(at(1.0)),
+        );
+        let bound = (da + db - norm(ld)) / 2.0;
+        if bound > skip_beyond {
+            return bound;
+        }
+        self.golden_section(at).1.min(da).min(db)
+    }
+
+    /// The minimum of the box's signed distance along the segment `at(t)`, t in [0, 1] (in
+    /// the box's frame), by a golden-section search of ten evaluations: (t, distance).
+    #[inline]
+    fn golden_section(&self, at: impl Fn(f64) -> V3) -> (f64, f64) {
         const INV_PHI: f64 = 0.618_033_988_749_895;
         let (mut lo, mut hi) = (0.0, 1.0);
         let mut t1 = hi - INV_PHI * (hi - lo);
@@ -295,8 +325,11 @@ impl OrientedBox {
                 f2 = self.signed_distance_local(at(t2));
             }
         }
-        let (t, d) = if f1 < f2 { (t1, f1) } else { (t2, f2) };
-        (d < da.min(db) - 1e-4 && d < radius).then(|| add(a, scale(sub(b, a), t)))
+        if f1 < f2 {
+            (t1, f1)
+        } else {
+            (t2, f2)
+        }
     }
 
     /// Contact of a sphere at `p` with `radius` against the box.

@@ -2,7 +2,7 @@
 //! models, the rollout models (reduced-order and rapier), the phased cost.
 
 mod contact_start;
-mod geometry;
+pub(crate) mod geometry;
 mod hand;
 mod hand_colliders;
 mod object_model;

@@ -5,6 +5,7 @@
 
 use super::object_model::ObjectModel;
 use super::reduced::ManipulationState;
+use crate::collision::WholeBodyClearance;
 use crate::costs::{JointLimitCost, ReachCost, Se3Tracking};
 use crate::kinematic::{Frame, KinematicManipulator, MAX_ARM_DOF};
 use crate::model::Cost;
@@ -56,6 +57,9 @@ pub struct ManipulationCost {
     /// A reach (or hold) goal for the tip in the world: while set, the cost tracks it under
     /// the reaching weights with the collision indicator, and has no object term.
     pub goal: Option<Frame>,
+    /// Every link's clearance from the scene's obstacles and from the other links (none:
+    /// not checked).
+    pub collision: Option<WholeBodyClearance>,
     cfg: ManipulationConfig,
     joint_limits: JointLimitCost,
     reach: ReachCost,
@@ -96,6 +100,7 @@ impl ManipulationCost {
             regrip: false,
             object,
             goal: None,
+            collision: None,
             joint_limits: JointLimitCost {
                 constant: cfg.joint_limit_constant,
                 quadratic: cfg.joint_limit_quadratic,
@@ -236,9 +241,13 @@ fn reach_of(mount: &[f64; 3], ee: &Frame) -> f64 {
 
 impl Cost<ManipulationState> for ManipulationCost {
     #[inline]
-    fn stage(&self, x: &ManipulationState, _u: &[f64], _i: usize) -> f64 {
+    fn stage(&self, x: &ManipulationState, _u: &[f64], i: usize) -> f64 {
         let n = self.n;
         let r = &x.robot;
+        let clearance = match &self.collision {
+            Some(c) => c.cost(r, i),
+            None => 0.0,
+        };
         let reach = reach_of(&r.mount, &r.ee);
         let mut c = self.tracking_cost(x.object_q, &r.ee)
             + self
@@ -247,7 +256,8 @@ impl Cost<ManipulationState> for ManipulationCost {
             + self.reach.cost_at(reach)
             + self.too_close(reach)
             + self.posture(&r.q[..n])
-            + self.cfg.blocked_weight * x.blocked;
+            + self.cfg.blocked_weight * x.blocked
+            + clearance;
         if x.wrist_collision > 0.0 {
             c += self.cfg.wrist_collision_weight * (0.05 + x.wrist_collision);
         }

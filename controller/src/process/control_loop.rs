@@ -12,7 +12,7 @@ use pathwise_shared::fault_signals::{
 };
 use pathwise_shared::ipc;
 use pathwise_shared::services::ServiceNames;
-use pathwise_shared::{Header, Plan, PlannerStats, RobotState, Task, TaskStatus};
+use pathwise_shared::{Header, ObstacleStates, Plan, PlannerStats, RobotState, Task, TaskStatus};
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
@@ -33,6 +33,9 @@ pub trait Problem: TaskJudge {
     /// Before the iteration at time `t` from `x0`: phase decisions. True resets the solver's
     /// sequence (a new goal).
     fn prepare(&mut self, t: f64, x0: &<Self::Model as Dynamics>::State) -> bool;
+    /// Before the iteration at time `t`: the newest checked obstacles (none: none fresh
+    /// enough, or none published). No allocation.
+    fn set_obstacles(&mut self, obstacles: Option<&ObstacleStates>, t: f64);
     /// The cost of the coming iteration.
     fn cost(&self) -> &Self::Cost;
     /// Writes the solution as joint-velocity knots into `plan.u`.
@@ -64,6 +67,11 @@ pub fn control_loop<P: Problem>(
     let stats_pub =
         ipc::sole_publisher::<PlannerStats>(&node, &names.planner_stats()).map_err(ipc_err)?;
     let state_sub = ipc::latest_subscriber::<RobotState>(&node, &names.state()).map_err(ipc_err)?;
+    let obstacle_sub =
+        ipc::latest_subscriber::<ObstacleStates>(&node, &names.obstacles()).map_err(ipc_err)?;
+    let mut obstacles = ObstacleStates::default();
+    let mut have_obstacles = false;
+    let mut obstacles_rejected = 0u64;
     let task_sub = ipc::task_subscriber(&node, &names.task()).map_err(ipc_err)?;
     let status_pub =
         ipc::sole_publisher::<TaskStatus>(&node, &names.task_status()).map_err(ipc_err)?;
@@ -112,6 +120,22 @@ pub fn control_loop<P: Problem>(
         if let Some(s) = ipc::take_latest(&state_sub) {
             state = s;
             new_state = true;
+        }
+        if let Some(o) = ipc::take_latest(&obstacle_sub) {
+            match o.check() {
+                Ok(()) => {
+                    obstacles = o;
+                    have_obstacles = true;
+                }
+                Err(why) => {
+                    obstacles_rejected += 1;
+                    if obstacles_rejected.is_power_of_two() {
+                        tracing::warn!(
+                            "controller: rejected obstacle states ({why:?}; {obstacles_rejected} so far)"
+                        );
+                    }
+                }
+            }
         }
         let mut end_plans = false;
         match server.accept_pending(problem, &state) {
@@ -170,6 +194,7 @@ pub fn control_loop<P: Problem>(
         let x0 = problem.start_state(&state);
         let t0 = state.header.stamp_ns as f64 * 1e-9;
         let wall0 = monotonic_ns();
+        problem.set_obstacles(have_obstacles.then_some(&obstacles), t0);
         if problem.prepare(t0, &x0) {
             mppi.reset();
         }
@@ -261,13 +286,10 @@ pub fn control_loop<P: Problem>(
             ClockMode::Realtime => {}
         }
     }
-    Ok(ControllerSummary::from_samples(
-        &times_ms,
-        &stage,
-        &rollouts,
-        mppi.params(),
-        n,
-    ))
+    let mut summary =
+        ControllerSummary::from_samples(&times_ms, &stage, &rollouts, mppi.params(), n);
+    summary.obstacles_rejected = obstacles_rejected;
+    Ok(summary)
 }
 
 /// The plan that ends the plans: one knot of zero velocity at the state's time, so the tracker

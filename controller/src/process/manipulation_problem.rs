@@ -12,8 +12,8 @@ use crate::manipulation::{
 use crate::model::{Cost, Dynamics};
 use crate::mppi::Mppi;
 use pathwise_shared::config::{ManipulationConfig, PathwiseConfig};
-use pathwise_shared::model::RobotDescription;
-use pathwise_shared::{Plan, PlannerStats, RobotState, Task, MAX_DOF};
+use pathwise_shared::model::{ModelError, RobotDescription};
+use pathwise_shared::{ObstacleStates, Plan, PlannerStats, RobotState, Task, MAX_DOF};
 
 /// A manipulation model's start state is a [`ManipulationState`].
 pub struct ManipulationProblem<D> {
@@ -28,6 +28,7 @@ pub struct ManipulationProblem<D> {
     object_name: String,
     object_tolerance: f64,
     reach_limit: f64,
+    obstacle_max_age_s: f64,
     _model: std::marker::PhantomData<fn() -> D>,
 }
 
@@ -66,20 +67,30 @@ impl ManipulationProblem<ReducedManipulation> {
 }
 
 impl<D> ManipulationProblem<D> {
-    /// The task of `cfg` with states built by `reduced`.
-    pub fn new(cfg: &PathwiseConfig, reduced: &ReducedManipulation, map: JointMap) -> Self {
+    /// The task of `cfg` with states built by `reduced`, with the whole-body clearance of
+    /// the links of `desc` when `[collision]` asks for it.
+    pub fn new(
+        cfg: &PathwiseConfig,
+        desc: &RobotDescription,
+        reduced: &ReducedManipulation,
+        map: JointMap,
+    ) -> Result<Self, ModelError> {
         let nominal: Vec<f64> = map
             .arm
             .iter()
             .map(|&j| cfg.robot.start_q.get(j).copied().unwrap_or(0.0))
             .collect();
-        Self {
-            cost: ManipulationCost::new(
-                &cfg.manipulation,
-                reduced.object.clone(),
-                &reduced.robot,
-                &nominal,
-            ),
+        let mut cost = ManipulationCost::new(
+            &cfg.manipulation,
+            reduced.object.clone(),
+            &reduced.robot,
+            &nominal,
+        );
+        cost.collision =
+            super::reach_problem::whole_body_clearance(cfg, desc, &reduced.robot, &map)?;
+        Ok(Self {
+            obstacle_max_age_s: cfg.collision.obstacle_max_age_s,
+            cost,
             phases: PhaseSwitch::new(&cfg.manipulation),
             reach_limit: super::reach_problem::arm_reach(&reduced.robot),
             reduced: reduced.clone(),
@@ -91,7 +102,7 @@ impl<D> ManipulationProblem<D> {
             object_name: cfg.sim.object.name.clone(),
             object_tolerance: cfg.sim.object.tolerance,
             _model: std::marker::PhantomData,
-        }
+        })
     }
 }
 
@@ -141,6 +152,15 @@ where
             (0.0, 0.0)
         };
         self.reduced.state(robot, q, qd)
+    }
+
+    fn set_obstacles(&mut self, obstacles: Option<&ObstacleStates>, t: f64) {
+        super::reach_problem::take_obstacles(
+            self.cost.collision.as_mut(),
+            obstacles,
+            t,
+            self.obstacle_max_age_s,
+        );
     }
 
     fn prepare(&mut self, t: f64, x0: &ManipulationState) -> bool {

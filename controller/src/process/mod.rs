@@ -90,6 +90,9 @@ pub struct ControllerSummary {
     /// The rollout model.
     #[serde(default)]
     pub model: String,
+    /// Obstacle states refused ([`pathwise_shared::ObstacleStates::check`]).
+    #[serde(default)]
+    pub obstacles_rejected: u64,
 }
 
 impl ControllerSummary {
@@ -127,6 +130,7 @@ impl ControllerSummary {
             threads: p.threads,
             stage_us_p50: stage_p50,
             model: String::new(),
+            obstacles_rejected: 0,
         }
     }
 }
@@ -143,7 +147,8 @@ pub fn run(args: &ControllerArgs) -> Result<ControllerSummary, ControllerError> 
     let summary = match args.task {
         TaskKind::Reach => {
             let model = KinematicManipulator::new(&desc, &setup.config.robot).map_err(input_err)?;
-            let problem = ReachProblem::new(&setup.config, model.clone(), map);
+            let problem =
+                ReachProblem::new(&setup.config, &desc, model.clone(), map).map_err(input_err)?;
             serve(&setup, model, problem, "kinematic")?
         }
         TaskKind::Manipulation => {
@@ -159,14 +164,16 @@ pub fn run(args: &ControllerArgs) -> Result<ControllerSummary, ControllerError> 
             let reduced = ManipulationProblem::reduced_model(&setup.config, &desc, robot)?;
             match setup.config.manipulation.model {
                 ManipulationModelKind::Reduced => {
-                    let problem = ManipulationProblem::new(&setup.config, &reduced, map);
+                    let problem = ManipulationProblem::new(&setup.config, &desc, &reduced, map)
+                        .map_err(input_err)?;
                     serve(&setup, reduced, problem, "reduced")?
                 }
                 ManipulationModelKind::Rapier => {
                     let rapier =
                         crate::manipulation::RapierManipulation::new(&reduced, &setup.config)
                             .map_err(input_err)?;
-                    let problem = ManipulationProblem::new(&setup.config, &reduced, map);
+                    let problem = ManipulationProblem::new(&setup.config, &desc, &reduced, map)
+                        .map_err(input_err)?;
                     serve(&setup, rapier, problem, "rapier")?
                 }
             }

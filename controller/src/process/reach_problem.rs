@@ -2,12 +2,14 @@
 //! differential or holonomic base, or on a fixed stand.
 
 use super::{JointMap, Problem, TaskJudge, TaskProgress};
+use crate::collision::WholeBodyClearance;
 use crate::kinematic::Frame;
 use crate::kinematic::{KinematicManipulator, KinematicState, MAX_ARM_DOF};
 use crate::mppi::Mppi;
 use crate::reach::ReachTaskCost;
 use pathwise_shared::config::{BaseKind, PathwiseConfig};
-use pathwise_shared::{Plan, PlannerStats, RobotState, Task, MAX_DOF, MAX_KNOTS};
+use pathwise_shared::model::{ModelError, RobotDescription};
+use pathwise_shared::{ObstacleStates, Plan, PlannerStats, RobotState, Task, MAX_DOF, MAX_KNOTS};
 
 /// Reaching the task's target pose.
 pub struct ReachProblem {
@@ -18,14 +20,22 @@ pub struct ReachProblem {
     target: [f64; 3],
     thetas: [f64; MAX_KNOTS + 1],
     arm_q: [f64; MAX_ARM_DOF],
+    obstacle_max_age_s: f64,
 }
 
 impl ReachProblem {
-    /// The reaching cost of `cfg` on `model`.
-    pub fn new(cfg: &PathwiseConfig, model: KinematicManipulator, map: JointMap) -> Self {
-        let cost = ReachTaskCost::new(&cfg.reach, &model);
+    /// The reaching cost of `cfg` on `model`, with the whole-body clearance of the links of
+    /// `desc` when `[collision]` asks for it.
+    pub fn new(
+        cfg: &PathwiseConfig,
+        desc: &RobotDescription,
+        model: KinematicManipulator,
+        map: JointMap,
+    ) -> Result<Self, ModelError> {
+        let mut cost = ReachTaskCost::new(&cfg.reach, &model);
+        cost.collision = whole_body_clearance(cfg, desc, &model, &map)?;
         let reach_limit = arm_reach(&model);
-        Self {
+        Ok(Self {
             model,
             cost,
             map,
@@ -33,7 +43,62 @@ impl ReachProblem {
             target: [0.0; 3],
             thetas: [0.0; MAX_KNOTS + 1],
             arm_q: [0.0; MAX_ARM_DOF],
+            obstacle_max_age_s: cfg.collision.obstacle_max_age_s,
+        })
+    }
+}
+
+/// The whole-body clearance term `cfg.collision` asks for, from the arm's start joints in
+/// `robot.start_q`; what it keeps clear is logged.
+pub(super) fn whole_body_clearance(
+    cfg: &PathwiseConfig,
+    desc: &RobotDescription,
+    model: &KinematicManipulator,
+    map: &JointMap,
+) -> Result<Option<WholeBodyClearance>, ModelError> {
+    let start: Vec<f64> = map
+        .arm
+        .iter()
+        .map(|&j| cfg.robot.start_q.get(j).copied().unwrap_or(0.0))
+        .collect();
+    let c = WholeBodyClearance::from_config(cfg, desc, model, &start)?;
+    if let Some(census) = c.as_ref().and_then(|c| c.census) {
+        tracing::info!(
+            "controller: self-collision: {} of {} pairs of shapes kept ({} adjacent, {} never within {} m, {} always overlapping, {} overlapping at the start)",
+            census.kept,
+            census.candidates,
+            census.adjacent,
+            census.never,
+            cfg.collision.self_margin_m,
+            census.always,
+            census.at_start
+        );
+    }
+    if let Some(body) = c.as_ref().map(|c| &c.body) {
+        if !body.links_without_primitives.is_empty() {
+            tracing::warn!(
+                "controller: links with mesh collision shapes only are not kept clear: {:?}",
+                body.links_without_primitives
+            );
         }
+    }
+    Ok(c)
+}
+
+/// Takes the newest obstacles (or none) into `collision` for a plan starting at `t`: an
+/// obstacle state older than `max_age_s` is dropped.
+pub(super) fn take_obstacles(
+    collision: Option<&mut WholeBodyClearance>,
+    obstacles: Option<&ObstacleStates>,
+    t: f64,
+    max_age_s: f64,
+) {
+    let Some(c) = collision else {
+        return;
+    };
+    match obstacles {
+        Some(o) if t - o.header.stamp_ns as f64 * 1e-9 <= max_age_s => c.scene.update(o, t),
+        _ => c.scene.clear(),
     }
 }
 
@@ -63,6 +128,15 @@ impl Problem for ReachProblem {
 
     fn prepare(&mut self, _t: f64, _x0: &KinematicState) -> bool {
         false
+    }
+
+    fn set_obstacles(&mut self, obstacles: Option<&ObstacleStates>, t: f64) {
+        take_obstacles(
+            self.cost.collision.as_mut(),
+            obstacles,
+            t,
+            self.obstacle_max_age_s,
+        );
     }
 
     fn cost(&self) -> &ReachTaskCost {

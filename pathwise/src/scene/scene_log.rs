@@ -37,16 +37,18 @@ enum Slot {
     Object = 4,
     Statics = 5,
     Path = 6,
+    Obstacles = 7,
 }
 
 /// Shortest clock time between two messages of each [`Slot`] (ns).
-const MIN_INTERVAL_NS: [i64; 7] = [
+const MIN_INTERVAL_NS: [i64; 8] = [
     5_000_000,
     50_000_000,
     5_000_000,
     20_000_000,
     20_000_000,
     1_000_000_000,
+    50_000_000,
     50_000_000,
 ];
 
@@ -70,7 +72,7 @@ pub struct SceneLog {
     scene: Channel<SceneUpdate>,
     path: Channel<SceneUpdate>,
     description: Arc<RawChannel>,
-    last_ns: [Option<i64>; 7],
+    last_ns: [Option<i64>; 8],
     messages: u64,
     state: Option<RobotState>,
     tips: Vec<Isometry3<f64>>,
@@ -116,7 +118,7 @@ impl SceneLog {
             urdf,
             json,
             description,
-            last_ns: [None; 7],
+            last_ns: [None; 8],
             messages: 0,
             state: None,
             tips: Vec::new(),
@@ -191,6 +193,19 @@ impl SceneLog {
             self.description.log_with_meta(&d, Self::meta(t));
             self.messages += 2;
         }
+    }
+
+    /// The obstacles the bridge publishes, at most every 50 ms of their clock.
+    pub fn obstacles(&mut self, o: &pathwise_shared::ObstacleStates) {
+        let t = o.header.stamp_ns;
+        if o.n == 0 || !self.due(Slot::Obstacles, t) {
+            return;
+        }
+        let root = self.frames.root().to_string();
+        let e = msg::obstacles_entity(o, &root, t);
+        self.scene
+            .log_with_meta(&msg::update(vec![e]), Self::meta(t));
+        self.messages += 1;
     }
 
     /// A plan: the JSON plan with its whole sequence, and the optimal tip path from the newest

@@ -25,6 +25,10 @@ const ROBOT_COLOR: Color = rgba(0.30, 0.42, 0.75, 1.0);
 const PANEL_COLOR: Color = rgba(0.78, 0.59, 0.24, 0.85);
 const HANDLE_COLOR: Color = rgba(0.35, 0.22, 0.08, 1.0);
 const PATH_COLOR: Color = rgba(0.85, 0.15, 0.15, 1.0);
+const OBSTACLE_COLOR: Color = rgba(0.55, 0.55, 0.58, 0.8);
+
+/// Id of the obstacles' entity.
+pub const OBSTACLES_ENTITY: &str = "obstacles";
 
 /// A clock time (ns) as a Foxglove timestamp (times before the epoch become zero).
 pub fn timestamp(ns: i64) -> Timestamp {
@@ -74,7 +78,16 @@ pub fn frame_transforms(frames: &RobotFrames, q: &[f64], stamp_ns: i64) -> Frame
 }
 
 fn add_shape(e: &mut SceneEntity, at: &Isometry3<f64>, shape: &CollisionShape) {
-    let color = Some(ROBOT_COLOR);
+    add_shape_coloured(e, at, shape, ROBOT_COLOR)
+}
+
+fn add_shape_coloured(
+    e: &mut SceneEntity,
+    at: &Isometry3<f64>,
+    shape: &CollisionShape,
+    colour: Color,
+) {
+    let color = Some(colour);
     match shape {
         CollisionShape::Box { size } => e.cubes.push(CubePrimitive {
             pose: Some(pose(at)),
@@ -99,17 +112,18 @@ fn add_shape(e: &mut SceneEntity, at: &Isometry3<f64>, shape: &CollisionShape) {
         }),
         // a capsule: its straight part and a sphere at each end, along its z
         CollisionShape::Capsule { radius, length } => {
-            add_shape(
+            add_shape_coloured(
                 e,
                 at,
                 &CollisionShape::Cylinder {
                     radius: *radius,
                     length: *length,
                 },
+                colour,
             );
             for end in [-0.5, 0.5] {
                 let c = at * Translation3::new(0.0, 0.0, end * length);
-                add_shape(e, &c, &CollisionShape::Sphere { radius: *radius });
+                add_shape_coloured(e, &c, &CollisionShape::Sphere { radius: *radius }, colour);
             }
         }
         // meshes are kept by name only (the model never loads them)
@@ -173,6 +187,43 @@ pub fn object_entity(object: &ObjectConfig, q: f64, world: &str, stamp_ns: i64) 
         cubes,
         ..Default::default()
     }
+}
+
+/// The obstacles the bridge publishes, where they are now, in the world frame `world`:
+/// boxes, spheres and upright capsules (a cylinder with a sphere at each end).
+pub fn obstacles_entity(
+    o: &pathwise_shared::ObstacleStates,
+    world: &str,
+    stamp_ns: i64,
+) -> SceneEntity {
+    use pathwise_shared::config::ObstacleShapeKind;
+    let mut e = SceneEntity {
+        timestamp: Some(timestamp(stamp_ns)),
+        frame_id: world.to_string(),
+        id: OBSTACLES_ENTITY.into(),
+        ..Default::default()
+    };
+    for ob in o.valid() {
+        let p = ob.position;
+        let at = Isometry3::from_parts(
+            Translation3::new(p[0], p[1], p[2]),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, ob.yaw),
+        );
+        let h = ob.half_extents;
+        let shape = match ObstacleShapeKind::from_code(ob.shape) {
+            Some(ObstacleShapeKind::Box) => CollisionShape::Box {
+                size: nalgebra::Vector3::new(2.0 * h[0], 2.0 * h[1], 2.0 * h[2]),
+            },
+            Some(ObstacleShapeKind::Sphere) => CollisionShape::Sphere { radius: h[0] },
+            Some(ObstacleShapeKind::Capsule) => CollisionShape::Capsule {
+                radius: h[0],
+                length: 2.0 * (h[2] - h[0]),
+            },
+            None => continue,
+        };
+        add_shape_coloured(&mut e, &at, &shape, OBSTACLE_COLOR);
+    }
+    e
 }
 
 /// The planner's optimal tip path as a line in the world frame `world`.

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::fmt::Write;
 
 /// The source of every section struct, in the order the sections are written.
-const SOURCES: [&str; 9] = [
+const SOURCES: [&str; 10] = [
     include_str!("robot.rs"),
     include_str!("sections.rs"),
     include_str!("planner.rs"),
@@ -15,12 +15,13 @@ const SOURCES: [&str; 9] = [
     include_str!("object.rs"),
     include_str!("hardware.rs"),
     include_str!("task.rs"),
+    include_str!("scene.rs"),
     include_str!("mod.rs"),
     include_str!("derived.rs"),
 ];
 
 /// Each table of the file and the struct that holds it.
-const TABLES: [(&str, &str); 10] = [
+const TABLES: [(&str, &str); 12] = [
     ("robot", "RobotConfig"),
     ("tracker", "TrackerConfig"),
     ("planner", "MppiParams"),
@@ -31,6 +32,8 @@ const TABLES: [(&str, &str); 10] = [
     ("manipulation", "ManipulationConfig"),
     ("hardware", "HardwareConfig"),
     ("task", "TaskConfig"),
+    ("scene", "SceneConfig"),
+    ("collision", "CollisionConfig"),
 ];
 
 /// A struct's documentation and its fields' (name, documentation) in source order.

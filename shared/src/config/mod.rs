@@ -10,6 +10,7 @@ mod manipulation;
 mod object;
 mod planner;
 mod robot;
+mod scene;
 mod sections;
 mod task;
 
@@ -20,6 +21,7 @@ pub use manipulation::{HandShapeKind, ManipulationConfig, ManipulationModelKind}
 pub use object::{object_catalogue, ObjectConfig, ObjectKind, ObjectPart, OBJECTS_TOML};
 pub use planner::{KinematicConfig, MppiParams, ParamsError, ReachConfig};
 pub use robot::{BaseKind, RobotConfig};
+pub use scene::{CollisionConfig, ObstacleConfig, ObstacleShapeKind, SceneConfig, MAX_OBSTACLES};
 pub use sections::{SimConfig, SimModel, TrackerConfig};
 pub use task::TaskConfig;
 
@@ -50,6 +52,10 @@ pub struct PathwiseConfig {
     pub hardware: HardwareConfig,
     /// How the controller judges its tasks.
     pub task: TaskConfig,
+    /// Obstacles around the robot.
+    pub scene: SceneConfig,
+    /// The planner's whole-body clearance from obstacles and from itself.
+    pub collision: CollisionConfig,
 }
 
 impl Default for PathwiseConfig {
@@ -74,6 +80,8 @@ impl PathwiseConfig {
             manipulation: ManipulationConfig::default(),
             hardware: HardwareConfig::default(),
             task: TaskConfig::default(),
+            scene: SceneConfig::default(),
+            collision: CollisionConfig::default(),
         }
     }
 
@@ -113,6 +121,8 @@ impl PathwiseConfig {
         self.manipulation.validate(file)?;
         self.hardware.validate(file)?;
         self.task.validate(file)?;
+        self.scene.validate(file)?;
+        self.collision.validate(file)?;
         self.sim.validate(file)
     }
 }

@@ -8,6 +8,7 @@
 mod command;
 mod disturbance;
 mod header;
+mod obstacle;
 mod plan;
 mod state;
 mod task;
@@ -17,6 +18,7 @@ mod telemetry;
 pub use command::Command;
 pub use disturbance::Disturbance;
 pub use header::Header;
+pub use obstacle::{ObstacleRejection, ObstacleState, ObstacleStates};
 pub use plan::{Plan, PlanLimits, PlanRejection};
 pub use state::{RobotState, MAX_OBJECT_DOF};
 pub use task::{

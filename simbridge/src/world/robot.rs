@@ -8,6 +8,8 @@ use rapier3d::prelude::*;
 pub const ROBOT_GROUP: Group = Group::GROUP_1;
 /// Collision group of the object's colliders.
 pub const OBJECT_GROUP: Group = Group::GROUP_2;
+/// Collision group of the scene's obstacles.
+pub const OBSTACLE_GROUP: Group = Group::GROUP_3;
 
 /// Gain of the base's velocity motors (1/s): the platform's own velocity loop, about 50 Hz
 /// bandwidth / 20 ms time constant.
@@ -97,7 +99,7 @@ impl RobotSim {
                     .density(0.0)
                     .collision_groups(InteractionGroups::new(
                         ROBOT_GROUP,
-                        OBJECT_GROUP,
+                        OBJECT_GROUP | OBSTACLE_GROUP,
                         InteractionTestMode::And,
                     ));
                 if below_hand {

@@ -1,4 +1,4 @@
-use super::{ObjectSim, RobotSim};
+use super::{ObjectSim, ObstaclesSim, RobotSim};
 use pathwise_shared::config::PathwiseConfig;
 use pathwise_shared::model::{ModelError, RobotDescription, SerialChain};
 use pathwise_shared::{RobotState, MAX_DOF};
@@ -23,6 +23,8 @@ pub struct SimWorld {
     pub robot: RobotSim,
     /// The articulated object.
     pub object: ObjectSim,
+    /// The scene's obstacles.
+    pub obstacles: ObstaclesSim,
     /// Controlled chain (for kinematic queries).
     pub chain: SerialChain,
     dof: usize,
@@ -30,6 +32,8 @@ pub struct SimWorld {
     model_damping: Vec<f32>,
     holding: bool,
     push: Option<Push>,
+    steps: u64,
+    dt: f64,
 }
 
 /// An external force on the hand for a number of steps.
@@ -91,6 +95,7 @@ impl SimWorld {
         );
         robot.set_arm_armature(&mut physics, cfg.sim.arm_armature as f32);
         let object = ObjectSim::build(&mut physics, &cfg.sim.object);
+        let obstacles = ObstaclesSim::build(&mut physics, &cfg.scene);
         let model_damping = chain
             .joint_names
             .iter()
@@ -104,8 +109,11 @@ impl SimWorld {
             physics,
             robot,
             object,
+            obstacles,
             chain,
             effort: [0.0; MAX_DOF],
+            steps: 0,
+            dt: cfg.sim.dt,
         })
     }
 
@@ -130,6 +138,9 @@ impl SimWorld {
         }
         self.object.apply_passive_forces(&mut self.physics);
         self.apply_push();
+        self.steps += 1;
+        self.obstacles
+            .move_to(&mut self.physics, self.steps as f64 * self.dt);
         self.physics.step();
     }
 

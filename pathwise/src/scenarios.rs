@@ -1,0 +1,179 @@
+//! Obstacle scenes for `pathwise sim reach --scene` and `sim door --scene`: built-in ones by
+//! name, or a TOML file of `[[obstacle]]` tables (the `[[scene.obstacle]]` entries of a
+//! configuration), put into the run's configuration so that the bridge builds them into its
+//! world and publishes them, and the planner keeps every link clear of them.
+
+use crate::sim_reach::Target;
+use pathwise_shared::config::{ObstacleConfig, ObstacleShapeKind, PathwiseConfig, SceneConfig};
+use serde::Deserialize;
+use std::path::Path;
+
+/// The built-in scenes' names.
+pub const BUILT_IN: [&str; 3] = ["table-and-wall", "person", "cabinet"];
+
+/// A scene: its obstacles and, for a built-in reach scene, the targets it is made for.
+#[derive(Debug, Clone, Default)]
+pub struct Scenario {
+    /// Name (the built-in's, or the file's path).
+    pub name: String,
+    /// The obstacles.
+    pub obstacles: Vec<ObstacleConfig>,
+    /// Reach targets the scene is made for (none: the command's own).
+    pub targets: Vec<Target>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    obstacle: Vec<ObstacleConfig>,
+}
+
+fn static_box(name: &str, size: [f64; 3], position: [f64; 3], yaw: f64) -> ObstacleConfig {
+    ObstacleConfig {
+        name: name.into(),
+        shape: ObstacleShapeKind::Box,
+        size,
+        position: Some(position),
+        yaw,
+        ..Default::default()
+    }
+}
+
+fn down(position: [f64; 3], yaw: f64) -> Target {
+    Target {
+        position,
+        rpy: [std::f64::consts::PI, 0.0, yaw],
+    }
+}
+
+/// The scene `name` names: a built-in ([`BUILT_IN`]) or a file.
+pub fn load(name: &str) -> Result<Scenario, String> {
+    let s = match name {
+        // a wall beside the robot whose end the base must pass to reach behind it, then a
+        // table ahead whose top the hand reaches over while the base stops short of it
+        "table-and-wall" => Scenario {
+            name: name.into(),
+            obstacles: vec![
+                static_box("wall", [1.2, 0.1, 1.2], [0.0, -0.95, 0.6], 0.0),
+                static_box("table", [0.7, 1.4, 0.72], [2.15, 0.0, 0.36], 0.0),
+            ],
+            targets: vec![
+                down([1.30, -1.55, 0.60], -1.2),
+                down([1.85, 0.25, 0.90], 0.0),
+                down([2.00, -0.30, 0.85], 0.3),
+                down([0.40, 0.40, 0.55], 1.0),
+            ],
+        },
+        // a person (0.3 m wide, 1.8 m tall) walking at 1 m/s along x = 1.4 m, there and back
+        // every 10 s, across the way between targets before and beyond that line: the robot
+        // crosses it twice while the person walks
+        "person" => Scenario {
+            name: name.into(),
+            obstacles: vec![ObstacleConfig {
+                name: "person".into(),
+                shape: ObstacleShapeKind::Capsule,
+                radius: 0.15,
+                height: 1.8,
+                path: vec![
+                    [0.0, 1.4, -2.5, 0.9],
+                    [5.0, 1.4, 2.5, 0.9],
+                    [10.0, 1.4, -2.5, 0.9],
+                ],
+                repeat: true,
+                ..Default::default()
+            }],
+            targets: vec![
+                down([0.75, 0.20, 0.55], 0.0),
+                down([2.70, -0.30, 0.60], 0.0),
+                down([0.60, -0.40, 0.50], 0.0),
+            ],
+        },
+        // a cabinet beside the door's hinge, in front of its wall (the door of
+        // `shared/objects.toml`: hinge at x 1.3, y -0.35, a 0.7 m panel that swings towards the
+        // robot on the side away from it): the hand pulls the handle round to 0.25 m from the
+        // cabinet's corner
+        "cabinet" => Scenario {
+            name: name.into(),
+            obstacles: vec![static_box(
+                "cabinet",
+                [0.45, 0.55, 0.9],
+                [1.05, -0.75, 0.45],
+                0.0,
+            )],
+            targets: Vec::new(),
+        },
+        file => {
+            let p = Path::new(file);
+            let text = std::fs::read_to_string(p).map_err(|e| {
+                format!(
+                    "--scene {file}: neither a built-in scene ({}) nor a readable file: {e}",
+                    BUILT_IN.join(", ")
+                )
+            })?;
+            let f: SceneFile = toml::from_str(&text).map_err(|e| format!("{file}: {e}"))?;
+            Scenario {
+                name: file.into(),
+                obstacles: f.obstacle,
+                targets: Vec::new(),
+            }
+        }
+    };
+    // the scene alone, checked as the configuration will check it
+    let cfg = PathwiseConfig {
+        scene: SceneConfig {
+            obstacle: s.obstacles.clone(),
+        },
+        ..Default::default()
+    };
+    cfg.validate(Path::new(&s.name))
+        .map_err(|e| e.to_string())?;
+    Ok(s)
+}
+
+/// Adds `scenario`'s obstacles to the configuration text `text` (of `file`) and writes the
+/// result, complete with its documentation, to `out`.
+pub fn write_config(
+    text: &str,
+    file: &Path,
+    scenario: &Scenario,
+    out: &Path,
+) -> Result<(), String> {
+    let mut cfg = PathwiseConfig::from_toml_str(text, file).map_err(|e| e.to_string())?;
+    cfg.scene
+        .obstacle
+        .extend(scenario.obstacles.iter().cloned());
+    cfg.validate(file).map_err(|e| e.to_string())?;
+    let header = vec![
+        format!("{} with the scene '{}'", file.display(), scenario.name),
+        "written by pathwise for this run".to_string(),
+    ];
+    std::fs::write(out, cfg.to_commented_toml(&header))
+        .map_err(|e| format!("cannot write {}: {e}", out.display()))
+}
+
+/// One line on the obstacles of a run: the smallest clearance, where and when, and the
+/// contacts.
+pub fn clearance_line(o: &pathwise_simbridge::obstacle_monitor::ObstacleReport) -> String {
+    let min = match o.min_clearance_m {
+        Some(m) => format!(
+            "closest approach {:.3} m ({} to {} at {:.1} s)",
+            m, o.min_clearance_link, o.min_clearance_obstacle, o.min_clearance_at_s
+        ),
+        None => "no obstacle measured".to_string(),
+    };
+    let contacts = if o.contacts.is_empty() {
+        "no contact".to_string()
+    } else {
+        o.contacts
+            .iter()
+            .map(|c| {
+                format!(
+                    "{} touched {} {} times for {:.2} s from {:.1} s",
+                    c.link, c.obstacle, c.count, c.seconds, c.first_s
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    format!("obstacles: {min}; {contacts}")
+}

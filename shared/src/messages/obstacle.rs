@@ -1,0 +1,140 @@
+use super::Header;
+use crate::config::{ObstacleShapeKind, SceneConfig, MAX_OBSTACLES};
+use iceoryx2::prelude::ZeroCopySend;
+
+/// One obstacle as its source sees it now: shape, size, pose and velocity.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("pathwise::ObstacleState::v1")]
+pub struct ObstacleState {
+    /// 1 box, 2 sphere, 3 upright capsule ([`ObstacleShapeKind::code`]).
+    pub shape: u32,
+    /// Index of the obstacle in its source's scene (stable while it runs).
+    pub id: u32,
+    /// Half extents (m): a box's half sizes; a sphere's radius three times; a capsule's
+    /// radius, radius and half its height.
+    pub half_extents: [f64; 3],
+    /// Centre in the world (m).
+    pub position: [f64; 3],
+    /// A box's turn about the vertical (rad).
+    pub yaw: f64,
+    /// Velocity of the centre (m/s): the planner predicts the obstacle at it.
+    pub velocity: [f64; 3],
+}
+
+/// Why an [`ObstacleStates`] message was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObstacleRejection {
+    /// More obstacles than the message holds.
+    TooMany,
+    /// An obstacle of a shape code that is none of 1, 2, 3.
+    UnknownShape,
+    /// A size that is not finite and positive, or a capsule shorter than its width.
+    BadSize,
+    /// A pose or velocity that is not finite.
+    NotFinite,
+}
+
+/// The obstacles around the robot, published by the bridge (the simulated world's, or
+/// motion capture's on the robot) at its state rate or slower.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("pathwise::ObstacleStates::v1")]
+pub struct ObstacleStates {
+    /// Producer, sequence number and the clock time the poses hold at.
+    pub header: Header,
+    /// Valid entries of `obstacles`.
+    pub n: u32,
+    /// The obstacles (first `n` valid).
+    pub obstacles: [ObstacleState; MAX_OBSTACLES],
+}
+
+impl Default for ObstacleStates {
+    fn default() -> Self {
+        Self {
+            header: Header::default(),
+            n: 0,
+            obstacles: [ObstacleState::default(); MAX_OBSTACLES],
+        }
+    }
+}
+
+impl ObstacleStates {
+    /// The valid entries.
+    pub fn valid(&self) -> &[ObstacleState] {
+        &self.obstacles[..(self.n as usize).min(MAX_OBSTACLES)]
+    }
+
+    /// The configured obstacles of `scene` where their paths put them `t_s` seconds after the
+    /// start of the run (at most [`MAX_OBSTACLES`], which the configuration enforces).
+    pub fn from_scene(scene: &SceneConfig, t_s: f64, header: Header) -> Self {
+        let mut m = Self {
+            header,
+            ..Self::default()
+        };
+        for (i, o) in scene.obstacle.iter().take(MAX_OBSTACLES).enumerate() {
+            let (position, velocity) = o.motion_at(t_s);
+            m.obstacles[i] = ObstacleState {
+                shape: o.shape.code(),
+                id: i as u32,
+                half_extents: o.half_extents(),
+                position,
+                yaw: o.yaw,
+                velocity,
+            };
+            m.n = i as u32 + 1;
+        }
+        m
+    }
+
+    /// Checks every entry: what a receiver must do before it plans with them.
+    pub fn check(&self) -> Result<(), ObstacleRejection> {
+        if self.n as usize > MAX_OBSTACLES {
+            return Err(ObstacleRejection::TooMany);
+        }
+        for o in self.valid() {
+            let shape =
+                ObstacleShapeKind::from_code(o.shape).ok_or(ObstacleRejection::UnknownShape)?;
+            if !o.half_extents.iter().all(|h| h.is_finite() && *h > 0.0)
+                || (shape == ObstacleShapeKind::Capsule && o.half_extents[2] < o.half_extents[0])
+            {
+                return Err(ObstacleRejection::BadSize);
+            }
+            if !(o.position.iter().chain(&o.velocity).all(|v| v.is_finite()) && o.yaw.is_finite()) {
+                return Err(ObstacleRejection::NotFinite);
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_obstacles_are_refused_by_kind() {
+        let mut m = ObstacleStates {
+            n: 1,
+            ..Default::default()
+        };
+        m.obstacles[0] = ObstacleState {
+            shape: 3,
+            half_extents: [0.15, 0.15, 0.9],
+            ..Default::default()
+        };
+        assert_eq!(m.check(), Ok(()));
+        let mut b = m;
+        b.obstacles[0].shape = 7;
+        assert_eq!(b.check(), Err(ObstacleRejection::UnknownShape));
+        let mut b = m;
+        b.obstacles[0].half_extents[2] = 0.1;
+        assert_eq!(b.check(), Err(ObstacleRejection::BadSize));
+        let mut b = m;
+        b.obstacles[0].velocity[1] = f64::NAN;
+        assert_eq!(b.check(), Err(ObstacleRejection::NotFinite));
+        let mut b = m;
+        b.n = MAX_OBSTACLES as u32 + 1;
+        assert_eq!(b.check(), Err(ObstacleRejection::TooMany));
+    }
+}
