@@ -7,7 +7,7 @@
 
 use super::distance::PlacedShape;
 use crate::kinematic::{FastChain, Frame, KinematicState, MAX_ARM_DOF};
-use crate::manipulation::geometry::V3;
+use crate::manipulation::geometry::{norm, sub, V3};
 use crate::manipulation::{Capsule, OrientedBox};
 use pathwise_shared::config::RobotConfig;
 use pathwise_shared::model::CollisionShape;
@@ -67,8 +67,6 @@ pub struct RobotBody {
     /// configuration (m): the joint offsets summed up to each shape's frame, plus the
     /// shape's own extent (a prismatic joint adds its largest travel).
     pub radius: f64,
-    /// Offsets summed up to each frame (m), while building.
-    frame_reach: [f64; MAX_ARM_DOF + 1],
 }
 
 impl RobotBody {
@@ -96,18 +94,19 @@ impl RobotBody {
             links: Vec::new(),
             links_without_primitives: Vec::new(),
             radius: 0.0,
-            frame_reach: [0.0; MAX_ARM_DOF + 1],
         };
-        body.add_link(desc, &robot.base_link, 0, &mount)?;
+        body.add_link(desc, &robot.base_link, 0, 0.0, &mount)?;
         for e in &mount_chain.elements {
             mount *= e.origin;
-            body.add_link(desc, &e.child, 0, &mount)?;
+            body.add_link(desc, &e.child, 0, 0.0, &mount)?;
         }
         // the arm's chain starts at its mount in the base frame
         body.arm = FastChain::with_prefix(&arm, &Frame::from_isometry(&mount));
         let mut frame = 0;
         let mut to_link = mount;
+        // the joint offsets summed up to the frame (the base frame's shapes: their own extent)
         let mut reach = mount.translation.vector.norm();
+        let mut frame_reach = 0.0;
         for e in &arm.elements {
             reach += e.origin.translation.vector.norm();
             if let Some(k) = e.dof {
@@ -116,21 +115,24 @@ impl RobotBody {
                     reach += l.lower.abs().max(l.upper.abs());
                 }
                 frame = k + 1;
-                body.frame_reach[frame.min(MAX_ARM_DOF)] = reach;
+                frame_reach = reach;
                 to_link = nalgebra::Isometry3::identity();
             } else {
                 to_link *= e.origin;
             }
-            body.add_link(desc, &e.child, frame, &to_link)?;
+            body.add_link(desc, &e.child, frame, frame_reach, &to_link)?;
         }
         Ok(body)
     }
 
+    /// Adds the shapes of link `name`, `to_link` from frame `frame`, whose origin is at most
+    /// `frame_reach` from the base frame's.
     fn add_link(
         &mut self,
         desc: &RobotDescription,
         name: &str,
         frame: usize,
+        frame_reach: f64,
         to_link: &nalgebra::Isometry3<f64>,
     ) -> Result<(), ModelError> {
         let Some(link) = desc.link(name) else {
@@ -162,26 +164,17 @@ impl RobotBody {
                     ),
                 });
             }
-            let extent = match local {
-                LocalShape::Capsule(c) => {
-                    let n = |v: V3| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-                    n(c.a).max(n(c.b)) + c.radius
-                }
+            // how far the shape reaches from its frame's origin, and its bounding sphere
+            let (extent, bound) = match local {
+                LocalShape::Capsule(c) => (
+                    norm(c.a).max(norm(c.b)) + c.radius,
+                    norm(sub(c.b, c.a)) / 2.0 + c.radius,
+                ),
                 LocalShape::UprightBox { centre, half, .. } => {
-                    let n = |v: V3| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-                    n(centre) + n(half)
+                    (norm(centre) + norm(half), norm(half))
                 }
             };
-            self.radius = self
-                .radius
-                .max(self.frame_reach[frame.min(MAX_ARM_DOF)] + extent);
-            let n = |v: V3| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-            let bound = match local {
-                LocalShape::Capsule(c) => {
-                    n([c.b[0] - c.a[0], c.b[1] - c.a[1], c.b[2] - c.a[2]]) / 2.0 + c.radius
-                }
-                LocalShape::UprightBox { half, .. } => n(half),
-            };
+            self.radius = self.radius.max(frame_reach + extent);
             self.parts[self.n_parts] = BodyPart {
                 frame,
                 local,

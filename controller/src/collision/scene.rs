@@ -1,7 +1,7 @@
 //! The obstacles as the planner sees them: the newest published poses, each predicted over
 //! the horizon at its published velocity (constant velocity).
 
-use crate::manipulation::geometry::{add, scale, V3};
+use crate::manipulation::geometry::{add, norm, scale, V3};
 use crate::manipulation::OrientedBox;
 use pathwise_shared::config::{ObstacleShapeKind, MAX_OBSTACLES};
 use pathwise_shared::ObstacleStates;
@@ -32,10 +32,7 @@ impl PlannedObstacle {
     #[inline]
     pub fn bounding_radius(&self) -> f64 {
         match self.shape {
-            ObstacleShapeKind::Box => (self.half[0] * self.half[0]
-                + self.half[1] * self.half[1]
-                + self.half[2] * self.half[2])
-                .sqrt(),
+            ObstacleShapeKind::Box => norm(self.half),
             ObstacleShapeKind::Sphere => self.half[0],
             ObstacleShapeKind::Capsule => self.half[2],
         }
@@ -45,9 +42,7 @@ impl PlannedObstacle {
     #[inline]
     pub fn horizontal_radius(&self) -> f64 {
         match self.shape {
-            ObstacleShapeKind::Box => {
-                (self.half[0] * self.half[0] + self.half[1] * self.half[1]).sqrt()
-            }
+            ObstacleShapeKind::Box => self.half[0].hypot(self.half[1]),
             ObstacleShapeKind::Sphere | ObstacleShapeKind::Capsule => self.half[0],
         }
     }

@@ -75,24 +75,11 @@ pub fn self_collision_pairs(
     let mut near = vec![0usize; candidates.len()];
     let mut overlap = vec![0usize; candidates.len()];
     let mut placed = [NO_SHAPE; MAX_BODY_SHAPES];
-    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
-    let mut uniform = || {
-        state ^= state >> 12;
-        state ^= state << 25;
-        state ^= state >> 27;
-        (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut uniform = crate::kinematic::uniform_samples(0x2545_f491_4f6c_dd1d);
     let n = body.arm_dof().min(limits.len());
     let mut q = [0.0; MAX_ARM_DOF];
     for _ in 0..SAMPLES {
-        for (qi, l) in q.iter_mut().zip(&limits[..n]) {
-            let (lo, hi) = if l.lower.is_finite() && l.upper.is_finite() {
-                (l.lower, l.upper)
-            } else {
-                (-std::f64::consts::PI, std::f64::consts::PI)
-            };
-            *qi = lo + uniform() * (hi - lo);
-        }
+        crate::kinematic::draw_within(&mut q[..n], &limits[..n], &mut uniform);
         body.place(&state_at(&q[..n]), &mut placed);
         for (k, &(i, j)) in candidates.iter().enumerate() {
             let bounds = caps[i].bound + caps[j].bound;

@@ -182,6 +182,35 @@ impl Dynamics for KinematicManipulator {
     }
 }
 
+/// Uniform numbers in [0, 1) from a fixed `seed` (xorshift64*: enough for spreading
+/// configuration samples; deterministic).
+pub(crate) fn uniform_samples(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Draws each of `q` uniformly within its joint's `limits` (a continuous joint over one
+/// turn) from `uniform`.
+pub(crate) fn draw_within(
+    q: &mut [f64],
+    limits: &[pathwise_shared::model::JointLimits],
+    uniform: &mut impl FnMut() -> f64,
+) {
+    for (v, l) in q.iter_mut().zip(limits) {
+        let (lo, hi) = if l.lower.is_finite() && l.upper.is_finite() {
+            (l.lower, l.upper)
+        } else {
+            (-std::f64::consts::PI, std::f64::consts::PI)
+        };
+        *v = lo + (hi - lo) * uniform();
+    }
+}
+
 /// Configurations [`sampled_reach`] tries.
 const REACH_SAMPLES: usize = 4096;
 /// Margin on the farthest sampled tool distance: the farthest point lies between samples.
@@ -194,25 +223,11 @@ const REACH_MARGIN: f64 = 1.05;
 /// to `ee_link`, where the sums of the joint offsets, a strict bound, are 1.44 m and 1.33 m
 /// (`cargo test -p pathwise-controller sampled_reach -- --nocapture` prints them).
 pub fn sampled_reach(arm: &SerialChain) -> f64 {
-    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
-    let mut uniform = || {
-        // xorshift64*: enough for spreading samples
-        state ^= state >> 12;
-        state ^= state << 25;
-        state ^= state >> 27;
-        (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut uniform = uniform_samples(0x9e37_79b9_7f4a_7c15);
     let mut q = vec![0.0; arm.dof()];
     let mut best: f64 = 0.0;
     for _ in 0..REACH_SAMPLES {
-        for (v, l) in q.iter_mut().zip(&arm.limits) {
-            let (lo, hi) = if l.lower.is_finite() && l.upper.is_finite() {
-                (l.lower, l.upper)
-            } else {
-                (-std::f64::consts::PI, std::f64::consts::PI)
-            };
-            *v = lo + (hi - lo) * uniform();
-        }
+        draw_within(&mut q, &arm.limits, &mut uniform);
         best = best.max(arm.forward_kinematics(&q).translation.vector.norm());
     }
     best * REACH_MARGIN

@@ -265,15 +265,8 @@ impl OrientedBox {
     /// evaluations, to 1.3 % of the length (about 1.3 mm along the hand's finger).
     #[inline]
     pub fn nearest_interior_point(&self, a: V3, b: V3, radius: f64) -> Option<V3> {
-        let la = self.in_box_axes(sub(a, self.centre));
-        let ld = self.in_box_axes(sub(b, a));
-        let at = |t: f64| [la[0] + t * ld[0], la[1] + t * ld[1], la[2] + t * ld[2]];
-        let (da, db) = (
-            self.signed_distance_local(la),
-            self.signed_distance_local(at(1.0)),
-        );
-        // the distance changes at most as fast as the point moves (1-Lipschitz)
-        if (da + db - norm(ld)) / 2.0 > radius {
+        let (at, da, db, bound) = self.segment_in_box(a, b);
+        if bound > radius {
             return None;
         }
         let (t, d) = self.golden_section(at);
@@ -288,18 +281,26 @@ impl OrientedBox {
     /// search.
     #[inline]
     pub fn segment_distance(&self, a: V3, b: V3, skip_beyond: f64) -> f64 {
-        let la = self.in_box_axes(sub(a, self.centre));
-        let ld = self.in_box_axes(sub(b, a));
-        let at = |t: f64| [la[0] + t * ld[0], la[1] + t * ld[1], la[2] + t * ld[2]];
-        let (da, db) = (
-            self.signed_distance_local(la),
-            self.signed_distance_local(at(1.0)),
-        );
-        let bound = (da + db - norm(ld)) / 2.0;
+        let (at, da, db, bound) = self.segment_in_box(a, b);
         if bound > skip_beyond {
             return bound;
         }
         self.golden_section(at).1.min(da).min(db)
+    }
+
+    /// The segment `a`-`b` in the box's frame: its point at `t` in [0, 1], the signed
+    /// distances of its ends, and the lower bound (d(a) + d(b) - |b - a|) / 2 of its
+    /// distance (the distance changes at most as fast as the point moves: 1-Lipschitz).
+    #[inline]
+    fn segment_in_box(&self, a: V3, b: V3) -> (impl Fn(f64) -> V3, f64, f64, f64) {
+        let la = self.in_box_axes(sub(a, self.centre));
+        let ld = self.in_box_axes(sub(b, a));
+        let at = move |t: f64| [la[0] + t * ld[0], la[1] + t * ld[1], la[2] + t * ld[2]];
+        let (da, db) = (
+            self.signed_distance_local(la),
+            self.signed_distance_local(at(1.0)),
+        );
+        (at, da, db, (da + db - norm(ld)) / 2.0)
     }
 
     /// The minimum of the box's signed distance along the segment `at(t)`, t in [0, 1] (in
