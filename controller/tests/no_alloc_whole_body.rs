@@ -53,8 +53,10 @@ fn a_whole_body_iteration_allocates_nothing_after_warm_up() {
         common::mark_planner_threads();
         let mut iterate = |i: usize| {
             let t = i as f64 * 0.01;
-            let o = ObstacleStates::from_scene(&scene, t, Header::new(1, 1, (t * 1e9) as i64));
-            cost.collision.as_mut().unwrap().scene.update(&o, t);
+            // every fifth iteration on a state 0.7 s old: stale, with a growing margin
+            let stamp = if i.is_multiple_of(5) { t - 0.7 } else { t };
+            let o = ObstacleStates::from_scene(&scene, t, Header::new(1, 1, (stamp * 1e9) as i64));
+            cost.collision.as_mut().unwrap().take_obstacles(Some(&o), t);
             mppi.iterate(&x0, t, &cost);
         };
         for i in 0..20 {

@@ -6,6 +6,7 @@
 use crate::command_gate::{CommandGate, GateParams};
 use crate::cycle::BridgeLoop;
 use crate::hardware::{HardwareInterface, HeldBase, RoyalPandaHardware, StartError, BASE_DOF};
+use crate::obstacle_feed::{ObstacleFeed, PoseSource};
 use pathwise_shared::clock::ClockMode;
 use pathwise_shared::config::{BaseDriverKind, ConfigError, PathwiseConfig};
 use pathwise_shared::ipc::{self, IpcError};
@@ -97,6 +98,12 @@ pub struct HwbridgeSummary {
     /// Longest time between two consecutive states (us): the hardware's period plus any
     /// stall of this process (the Panda aborts after a few missed milliseconds).
     pub max_state_gap_us: f64,
+    /// Obstacle messages published (`[[scene.obstacle]]`, configured or tracked).
+    #[serde(default)]
+    pub obstacle_messages: u64,
+    /// Every configured obstacle as last published.
+    #[serde(default)]
+    pub obstacles: Vec<crate::obstacle_feed::PublishedObstacle>,
 }
 
 /// Runs the bridge until SIGINT/SIGTERM, `--seconds`, or the hardware fails.
@@ -134,7 +141,18 @@ pub fn run(args: &HwbridgeArgs) -> Result<HwbridgeSummary, HwbridgeError> {
     // ports and buffers first: once the arm's torque control runs it needs a command every
     // millisecond, and touching megabytes of statistics buffer takes tens of them
     let node = ipc::node("hwbridge")?;
-    let mut lp = BridgeLoop::open(&node, &names, CommandGate::new(gate_params))?;
+    let topics = ObstacleFeed::topics(&cfg.scene);
+    let poses = if topics.is_empty() {
+        None
+    } else {
+        Some(tracked_poses(&topics)?)
+    };
+    let feed = ObstacleFeed::open(&node, &names, &cfg.scene, poses)?;
+    if let Some(f) = &feed {
+        tracing::info!("hwbridge: publishing {}", f.describe());
+    }
+    let mut lp =
+        BridgeLoop::open(&node, &names, CommandGate::new(gate_params))?.with_obstacles(feed);
     let stop = pathwise_shared::rt::termination_flag();
     let limit_ns = args.seconds.map(|s| (s * 1e9) as i64);
     let address = args
@@ -172,6 +190,10 @@ pub fn run(args: &HwbridgeArgs) -> Result<HwbridgeSummary, HwbridgeError> {
         }
     }
     lp.finish(&mut summary);
+    if let Some(f) = lp.obstacles() {
+        summary.obstacle_messages = f.messages;
+        summary.obstacles = f.published();
+    }
     hw.safe_stop();
     summary.dropped_base_commands = hw.dropped_base_commands();
     summary.stale_object_states = hw.stale_object_states();
@@ -230,6 +252,21 @@ pub fn connect(
 #[cfg(feature = "ros2")]
 fn base_ros2(cfg: &PathwiseConfig) -> Result<Box<dyn crate::hardware::BaseDriver>, StartError> {
     Ok(Box::new(crate::hardware::Ros2Base::start(&cfg.hardware)?))
+}
+
+#[cfg(feature = "ros2")]
+fn tracked_poses(topics: &[String]) -> Result<Box<dyn PoseSource>, StartError> {
+    Ok(Box::new(crate::hardware::Ros2Poses::start(topics)?))
+}
+
+#[cfg(not(feature = "ros2"))]
+fn tracked_poses(topics: &[String]) -> Result<Box<dyn PoseSource>, StartError> {
+    Err(StartError {
+        device: "obstacle motion capture",
+        address: topics.join(", "),
+        reason: "scene.obstacle[..].mocap_topic needs hwbridge built with the `ros2` feature"
+            .into(),
+    })
 }
 
 #[cfg(feature = "ros2")]

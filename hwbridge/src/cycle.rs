@@ -5,6 +5,7 @@
 use crate::bridge_loop::{track_safety, HwbridgeSummary};
 use crate::command_gate::CommandGate;
 use crate::hardware::{HardwareError, HardwareInterface};
+use crate::obstacle_feed::ObstacleFeed;
 use pathwise_shared::clock::monotonic_ns;
 use pathwise_shared::ipc::{self, Ipc, IpcError, LatestPublisher, LatestSubscriber};
 use pathwise_shared::model::SerialChain;
@@ -27,6 +28,7 @@ pub struct BridgeLoop {
     in_hold: bool,
     first_ns: Option<i64>,
     last_ns: Option<i64>,
+    obstacles: Option<ObstacleFeed>,
 }
 
 impl BridgeLoop {
@@ -51,7 +53,19 @@ impl BridgeLoop {
             in_hold: false,
             first_ns: None,
             last_ns: None,
+            obstacles: None,
         })
+    }
+
+    /// Publishes `feed`'s obstacles from the loop (every tenth cycle).
+    pub fn with_obstacles(mut self, feed: Option<ObstacleFeed>) -> Self {
+        self.obstacles = feed;
+        self
+    }
+
+    /// The obstacle feed, if any.
+    pub fn obstacles(&self) -> Option<&ObstacleFeed> {
+        self.obstacles.as_ref()
     }
 
     /// One cycle; an error is the hardware's (the caller stops and exits).
@@ -75,6 +89,9 @@ impl BridgeLoop {
         self.state.started_wall_ns = pathwise_shared::clock::process_started_ns();
         self.state.wall_ns = now;
         let _ = self.state_pub.send_copy(self.state);
+        if let Some(f) = self.obstacles.as_mut() {
+            f.cycle(summary.cycles, (now - t0) as f64 * 1e-9, now);
+        }
         self.notifier.ready("publishing state");
         self.notifier.watchdog();
         track_safety(chain, &self.state, summary);

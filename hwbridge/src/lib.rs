@@ -6,7 +6,8 @@
 //! are clamped to the model's limits and the torque rate to `hardware.torque_rate_limit`).
 //! [`hardware`] holds the device traits and drivers; [`bridge_loop`] the process around them;
 //! [`cycle`] one cycle of it; [`command_gate`] the allocation-free checks between the loop
-//! and the hardware.
+//! and the hardware; [`obstacle_feed`] the obstacles it publishes for the planner (configured,
+//! or from motion capture).
 //!
 //! [`RobotState`]: pathwise_shared::RobotState
 //! [`Command`]: pathwise_shared::Command
@@ -15,3 +16,4 @@ pub mod bridge_loop;
 pub mod command_gate;
 pub mod cycle;
 pub mod hardware;
+pub mod obstacle_feed;

@@ -73,6 +73,7 @@ pub fn build(
             "max_measured_velocity_at_s": b.max_measured_velocity_at_s,
             "link_contact_s": b.link_contact_s,
             "obstacles": b.obstacles,
+            "self_contacts": b.self_contacts,
             "max_position_limit_violation": b.max_position_limit_violation,
             "stats_available": o.bridge.is_some(),
         },
@@ -143,6 +144,8 @@ pub fn planner_json(
                          "filter": c.stage_us_p50[4]},
         "sim_rate_hz": sim_rate_hz,
         "obstacles_rejected": c.obstacles_rejected,
+        "obstacles_stale_plans": c.obstacles_stale_plans,
+        "plans_in_contact": c.plans_in_contact,
         "stats_available": available,
     })
 }

@@ -167,8 +167,13 @@ pub fn clearance_line(o: &pathwise_simbridge::obstacle_monitor::ObstacleReport) 
         o.contacts
             .iter()
             .map(|c| {
+                let start = match (c.at_start, c.at_end) {
+                    (true, false) => " (in contact at the start, left it)",
+                    (true, true) => " (in contact at the start, never left it)",
+                    _ => "",
+                };
                 format!(
-                    "{} touched {} {} times for {:.2} s from {:.1} s",
+                    "{} touched {} {} times for {:.2} s from {:.1} s{start}",
                     c.link, c.obstacle, c.count, c.seconds, c.first_s
                 )
             })
@@ -176,4 +181,109 @@ pub fn clearance_line(o: &pathwise_simbridge::obstacle_monitor::ObstacleReport) 
             .join("; ")
     };
     format!("obstacles: {min}; {contacts}")
+}
+
+/// One line on the links' clearance from each other over a run: the closest pair and its
+/// contacts.
+pub fn self_clearance_line(
+    r: &pathwise_simbridge::self_contact_monitor::SelfContactReport,
+) -> String {
+    let min = match r.min_clearance_m {
+        Some(m) => format!(
+            "closest {:.3} m ({} to {} at {:.1} s)",
+            m, r.min_clearance_pair[0], r.min_clearance_pair[1], r.min_clearance_at_s
+        ),
+        None => "no pair measured".to_string(),
+    };
+    let contacts = if r.contacts.is_empty() {
+        "no contact".to_string()
+    } else {
+        r.contacts
+            .iter()
+            .map(|c| {
+                format!(
+                    "{} touched {} {} times for {:.2} s from {:.1} s",
+                    c.link_a, c.link_b, c.count, c.seconds, c.first_s
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    format!(
+        "links among themselves ({} pairs): {min}; {contacts}",
+        r.pairs
+    )
+}
+
+/// Whether the run is clear of self-contacts it must avoid: with `collision.self_collision`
+/// the planner keeps the links apart, and a link touching another in the bridge's world
+/// fails the run. Without it the contacts are measured and reported only: the description's
+/// collision shapes are coarser than the links, and the planner was not asked to keep them
+/// apart.
+pub fn no_self_contact(cfg: &PathwiseConfig, outcome: &crate::stack::StackOutcome) -> bool {
+    !cfg.collision.self_collision
+        || outcome
+            .bridge
+            .as_ref()
+            .and_then(|b| b.self_contacts.as_ref())
+            .is_none_or(|r| r.contacts.is_empty())
+}
+
+/// Numbers uniform in [-1, 1) drawn from `seed` (splitmix64): the same seed, the same draws.
+pub fn seeded_uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut z = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
+    move || {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut x = z;
+        x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        x ^= x >> 31;
+        (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
+
+/// How far [`jittered`] moves an obstacle (m, each of x and y) and turns a box (rad).
+pub const JITTER_M: f64 = 0.05;
+/// See [`JITTER_M`].
+pub const JITTER_RAD: f64 = 0.05;
+
+/// `obstacles` moved from `seed`: each by up to [`JITTER_M`] in x and in y (its position, or
+/// every waypoint of its path alike, so a closed path stays closed) and a box turned by up
+/// to [`JITTER_RAD`].
+pub fn jittered(obstacles: &[ObstacleConfig], seed: u64) -> Vec<ObstacleConfig> {
+    let mut uniform = seeded_uniform(seed ^ 0x5CE4_E5B9);
+    obstacles
+        .iter()
+        .map(|o| {
+            let mut o = o.clone();
+            let (dx, dy) = (JITTER_M * uniform(), JITTER_M * uniform());
+            if let Some(p) = o.position.as_mut() {
+                p[0] += dx;
+                p[1] += dy;
+            }
+            for w in &mut o.path {
+                w[1] += dx;
+                w[2] += dy;
+            }
+            let turn = JITTER_RAD * uniform();
+            if o.shape == ObstacleShapeKind::Box {
+                o.yaw += turn;
+            }
+            o
+        })
+        .collect()
+}
+
+/// `targets` as a targets file (`sim reach --targets`).
+pub fn targets_toml(targets: &[Target]) -> String {
+    targets
+        .iter()
+        .map(|t| {
+            format!(
+                "[[target]]\nposition = [{}, {}, {}]\nrpy = [{}, {}, {}]\n",
+                t.position[0], t.position[1], t.position[2], t.rpy[0], t.rpy[1], t.rpy[2]
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }

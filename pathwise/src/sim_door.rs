@@ -265,16 +265,7 @@ fn resolve_config(
     }
     if args.start_jitter {
         // the base's start pose, uniformly within +-0.2 m and +-0.3 rad, from the seed
-        let mut z = cfg.planner.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
-        let mut uniform = || {
-            // splitmix64
-            z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut x = z;
-            x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            x ^= x >> 31;
-            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut uniform = crate::scenarios::seeded_uniform(cfg.planner.seed);
         let (dx, dy, dyaw) = (0.2 * uniform(), 0.2 * uniform(), 0.3 * uniform());
         if cfg.robot.start_q.len() >= 3 {
             cfg.robot.start_q[0] += dx;
@@ -399,7 +390,8 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
     let task_ok = success_at.is_some();
     let obstacles = outcome.bridge.as_ref().and_then(|b| b.obstacles.clone());
     let ok = task_ok
-        && obstacles.as_ref().is_none_or(|o| o.contacts.is_empty())
+        && obstacles.as_ref().is_none_or(|o| o.caused_contacts() == 0)
+        && crate::scenarios::no_self_contact(&cfg, &outcome)
         && t.max_velocity_ratio <= 1.0
         && outcome.tracker.is_some()
         && outcome.unexpected_exits.is_empty()
@@ -436,6 +428,13 @@ pub fn run(args: &SimDoorArgs) -> Result<i32, String> {
     crate::report::write(&path, &report)?;
     if let Some(o) = &obstacles {
         eprintln!("{}", crate::scenarios::clearance_line(o));
+    }
+    if let Some(r) = outcome
+        .bridge
+        .as_ref()
+        .and_then(|b| b.self_contacts.as_ref())
+    {
+        eprintln!("{}", crate::scenarios::self_clearance_line(r));
     }
     eprintln!(
         "sim door: {} — {} at {:.3} (target {:.2} +- {:.2}){} in {:.1} s simulated ({:.1} s wall); planner {} p50 {:.2} ms ({:.0} Hz); max velocity ratio {:.2}; report {}",

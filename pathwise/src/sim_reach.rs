@@ -400,7 +400,8 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
     let reachable_ok = results.iter().all(|r| r.reached || r.unreachable);
     let t = outcome.tracker.clone().unwrap_or_default();
     let obstacles = outcome.bridge.as_ref().and_then(|b| b.obstacles.clone());
-    let no_contact = obstacles.as_ref().is_none_or(|o| o.contacts.is_empty());
+    let no_contact = obstacles.as_ref().is_none_or(|o| o.caused_contacts() == 0)
+        && crate::scenarios::no_self_contact(&cfg, &outcome);
     let ok = reachable_ok
         && no_contact
         && results.iter().any(|r| r.reached)
@@ -432,6 +433,13 @@ pub fn run(args: &SimReachArgs) -> Result<i32, String> {
     crate::report::write(&path, &report)?;
     if let Some(o) = &obstacles {
         eprintln!("{}", crate::scenarios::clearance_line(o));
+    }
+    if let Some(r) = outcome
+        .bridge
+        .as_ref()
+        .and_then(|b| b.self_contacts.as_ref())
+    {
+        eprintln!("{}", crate::scenarios::self_clearance_line(r));
     }
     eprintln!(
         "sim reach: {} — {}/{} targets reached ({} unreachable) in {:.1} s simulated ({:.1} s wall); planner p50 {:.2} ms ({:.0} Hz); report {}",

@@ -12,6 +12,7 @@
 //! base gets zero velocity and the arm is damped to rest (as the Panda's reflex would stop it).
 
 use crate::obstacle_monitor::{ObstacleMonitor, ObstacleReport};
+use crate::self_contact_monitor::{SelfContactMonitor, SelfContactReport};
 use crate::world::{AnyWorld, WorldError};
 use iceoryx2::port::update_connections::UpdateConnections;
 use pathwise_shared::clock::{monotonic_ns, sleep_until_ns, ClockMode};
@@ -124,6 +125,10 @@ pub struct BridgeSummary {
     /// without obstacles).
     #[serde(default)]
     pub obstacles: Option<ObstacleReport>,
+    /// The links' clearance from each other and their contacts (none: fewer than two links
+    /// with collision shapes).
+    #[serde(default)]
+    pub self_contacts: Option<SelfContactReport>,
 }
 
 /// Runs the bridge until SIGINT/SIGTERM or `--seconds` of simulated time.
@@ -143,6 +148,7 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     let obstacle_pub = ipc::sole_publisher::<ObstacleStates>(&node, &names.obstacles())?;
     let desc = cfg.robot_description().map_err(WorldError::from)?;
     let mut monitor = ObstacleMonitor::new(&desc, world.chain(), &cfg.scene);
+    let mut self_monitor = SelfContactMonitor::new(&desc, world.chain());
     let mut last_push = (0u64, 0u64);
     let gate_ns = args
         .planner_gate
@@ -217,6 +223,9 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
                 run_s,
                 Header::new(seq, producer, t_ns),
             ));
+            m.observe(&state.q[..n], run_s);
+        }
+        if let Some(m) = self_monitor.as_mut() {
             m.observe(&state.q[..n], run_s);
         }
         notifier.ready("publishing state");
@@ -432,6 +441,7 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
         *seconds = seconds.max(*n as f64 * cfg.sim.dt);
     }
     summary.obstacles = monitor.as_ref().map(|m| m.report(cfg.sim.dt));
+    summary.self_contacts = self_monitor.as_ref().map(|m| m.report(cfg.sim.dt));
     step_us.sort_by(f64::total_cmp);
     summary.step_us_p50 = step_us.get(step_us.len() / 2).copied().unwrap_or(0.0);
     if let Some(p) = &args.process.stats {

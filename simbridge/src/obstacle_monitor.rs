@@ -34,6 +34,12 @@ pub struct ObstacleContact {
     pub seconds: f64,
     /// Simulated time of the first contact (s from the start).
     pub first_s: f64,
+    /// Touching already when the run started (the planner's to get out of, not its doing).
+    #[serde(default)]
+    pub at_start: bool,
+    /// Still touching when the run ended.
+    #[serde(default)]
+    pub at_end: bool,
 }
 
 /// The clearance and contacts of a run with obstacles.
@@ -54,15 +60,76 @@ pub struct ObstacleReport {
     pub contacts: Vec<ObstacleContact>,
 }
 
+impl ObstacleContact {
+    /// Whether the planner caused it: anything but one contact the run started in and left.
+    pub fn caused(&self) -> bool {
+        !self.at_start || self.at_end || self.count > 1
+    }
+}
+
+impl ObstacleReport {
+    /// Contacts the planner caused ([`ObstacleContact::caused`]).
+    pub fn caused_contacts(&self) -> usize {
+        self.contacts.iter().filter(|c| c.caused()).count()
+    }
+}
+
 /// One collision shape of a robot link.
-struct LinkShape {
+pub(crate) struct LinkShape {
     /// Index of its link's pose in the chain's link poses.
-    element: usize,
+    pub(crate) element: usize,
     /// The shape's pose in its link's frame.
-    local: Isometry3<f64>,
-    shape: SharedShape,
-    /// Index into `links`.
-    link: usize,
+    pub(crate) local: Isometry3<f64>,
+    pub(crate) shape: SharedShape,
+    /// Index into the links' names.
+    pub(crate) link: usize,
+}
+
+impl LinkShape {
+    /// Its pose among the chain's link poses `poses`.
+    pub(crate) fn pose(&self, poses: &[Isometry3<f64>]) -> Pose {
+        crate::world::pose(&(poses[self.element] * self.local))
+    }
+}
+
+/// Every collision shape the world gives the links of `chain` in `desc` (meshes have none),
+/// and the names of the links that have one (in chain order; [`LinkShape::link`] indexes it).
+pub(crate) fn robot_link_shapes(
+    desc: &RobotDescription,
+    chain: &SerialChain,
+) -> (Vec<LinkShape>, Vec<String>) {
+    let mut shapes = Vec::new();
+    let mut links: Vec<String> = Vec::new();
+    for (element, e) in chain.elements.iter().enumerate() {
+        let Some(link) = desc.link(&e.child) else {
+            continue;
+        };
+        for (origin, shape) in &link.collisions {
+            let Some(builder) = shape_collider(shape) else {
+                continue;
+            };
+            if links.last() != Some(&e.child) {
+                links.push(e.child.clone());
+            }
+            let fix = builder_rotation_fix(shape);
+            let fix = Isometry3::from_parts(
+                nalgebra::Translation3::identity(),
+                nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                    fix.rotation.w as f64,
+                    fix.rotation.x as f64,
+                    fix.rotation.y as f64,
+                    fix.rotation.z as f64,
+                )),
+            );
+            shapes.push(LinkShape {
+                element,
+                local: origin * fix,
+                shape: builder.shape.clone(),
+                link: links.len() - 1,
+            });
+        }
+    }
+    (shapes, links)
 }
 
 /// The measurement (sized at start; no allocation per step).
@@ -76,13 +143,11 @@ pub struct ObstacleMonitor {
     min: (f32, usize, usize, f64),
     touching: Vec<bool>,
     now: Vec<bool>,
+    at_start: Vec<bool>,
+    observations: u64,
     count: Vec<u64>,
     steps_touching: Vec<u64>,
     first_s: Vec<f64>,
-}
-
-fn to_pose(iso: &Isometry3<f64>) -> Pose {
-    crate::world::pose(iso)
 }
 
 impl ObstacleMonitor {
@@ -92,37 +157,7 @@ impl ObstacleMonitor {
         if scene.obstacle.is_empty() {
             return None;
         }
-        let mut shapes = Vec::new();
-        let mut links: Vec<String> = Vec::new();
-        for (element, e) in chain.elements.iter().enumerate() {
-            let Some(link) = desc.link(&e.child) else {
-                continue;
-            };
-            for (origin, shape) in &link.collisions {
-                let Some(builder) = shape_collider(shape) else {
-                    continue;
-                };
-                if links.last() != Some(&e.child) {
-                    links.push(e.child.clone());
-                }
-                let fix = builder_rotation_fix(shape);
-                let fix = Isometry3::from_parts(
-                    nalgebra::Translation3::identity(),
-                    nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                        fix.rotation.w as f64,
-                        fix.rotation.x as f64,
-                        fix.rotation.y as f64,
-                        fix.rotation.z as f64,
-                    )),
-                );
-                shapes.push(LinkShape {
-                    element,
-                    local: origin * fix,
-                    shape: builder.shape.clone(),
-                    link: links.len() - 1,
-                });
-            }
-        }
+        let (shapes, links) = robot_link_shapes(desc, chain);
         let obstacles: Vec<_> = scene
             .obstacle
             .iter()
@@ -137,6 +172,8 @@ impl ObstacleMonitor {
             min: (f32::INFINITY, 0, 0, 0.0),
             touching: vec![false; pairs],
             now: vec![false; pairs],
+            at_start: vec![false; pairs],
+            observations: 0,
             count: vec![0; pairs],
             steps_touching: vec![0; pairs],
             first_s: vec![0.0; pairs],
@@ -155,7 +192,7 @@ impl ObstacleMonitor {
             let obound = oshape.compute_local_bounding_sphere();
             let ocentre = opose * obound.center;
             for s in &self.shapes {
-                let pose = to_pose(&(self.poses[s.element] * s.local));
+                let pose = s.pose(&self.poses);
                 let bound = s.shape.compute_local_bounding_sphere();
                 let lower = (pose * bound.center - ocentre).length() - bound.radius - obound.radius;
                 if lower > NEAR_M && lower > self.link_min[s.link] {
@@ -178,6 +215,10 @@ impl ObstacleMonitor {
                 }
             }
         }
+        if self.observations == 0 {
+            self.at_start.copy_from_slice(&self.now);
+        }
+        self.observations += 1;
         for (pair, touching) in self.touching.iter_mut().enumerate() {
             let t_now = self.now[pair];
             if t_now {
@@ -218,6 +259,8 @@ impl ObstacleMonitor {
                 count,
                 seconds: self.steps_touching[pair] as f64 * dt,
                 first_s: self.first_s[pair],
+                at_start: self.at_start[pair],
+                at_end: self.touching[pair],
             });
         }
         r

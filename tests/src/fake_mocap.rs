@@ -21,6 +21,12 @@ impl FakeMocap {
     /// Publishes on `topic` the handle of `object` at configuration `q(t)`, `t` in seconds
     /// since the start.
     pub fn start(topic: &str, object: ObjectConfig, q: fn(f64) -> f64) -> Self {
+        Self::start_path(topic, move |t| object.handle_at(q(t)))
+    }
+
+    /// Publishes on `topic` a body at position `p(t)` (unturned), `t` in seconds since the
+    /// start.
+    pub fn start_path(topic: &str, p: impl Fn(f64) -> [f64; 3] + Send + 'static) -> Self {
         let stop = Arc::new(AtomicBool::new(false));
         let ctx = Context::new().expect("DDS participant");
         let mut node = ctx
@@ -43,10 +49,12 @@ impl FakeMocap {
                 let _keep = (ctx, node);
                 let start = Instant::now();
                 while !stop.load(Ordering::Relaxed) {
-                    let p = object.handle_at(q(start.elapsed().as_secs_f64()));
+                    let t = start.elapsed().as_secs_f64();
+                    let p = p(t);
                     let _ = publisher.publish(PoseStamped {
                         header: Header {
-                            stamp: Time::default(),
+                            // the capture's clock: the time the pose holds at
+                            stamp: Time::from_ns((t * 1e9) as i64 + 1_000_000_000),
                             frame_id: "world".into(),
                         },
                         pose: Pose {

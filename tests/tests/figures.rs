@@ -166,9 +166,16 @@ fn the_experiments_command_runs_reduced_and_writes_figures_and_tables() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
     let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
-    for name in ["momentum", "rollouts", "shapes", "success", "models"] {
-        // one seed in 5 s may open no drawer: the success figure's bars may be empty
-        let min_blue = if name == "success" { 0 } else { 200 };
+    for name in [
+        "momentum", "rollouts", "shapes", "success", "models", "scenes",
+    ] {
+        // one seed in 5 s may open no drawer (nor reach a scene's targets): the success
+        // figures' bars may be empty
+        let min_blue = if matches!(name, "success" | "scenes") {
+            0
+        } else {
+            200
+        };
         assert_figure_with(&out.join(format!("{name}.png")), min_blue);
         assert!(readme.contains(&format!("({name}.png)")), "{readme}");
     }
@@ -232,14 +239,27 @@ fn the_experiments_command_runs_reduced_and_writes_figures_and_tables() {
         "{md:?}"
     );
 
+    // the three obstacle scenes ran with their obstacles measured by the bridge
+    let sc = table(&out, "scenes");
+    let names: Vec<&str> = sc.iter().map(|r| r["scene"].as_str().unwrap()).collect();
+    assert_eq!(names, ["table-and-wall", "person", "cabinet"]);
+    for row in &sc {
+        assert_eq!(row["runs"], 1, "{row}");
+        assert!(f(row, "closest approach min (m)") >= 0.0, "{row}");
+    }
+
     // every run kept its own folder, report and figures
     let runs = out.join("runs");
-    let reports: Vec<_> = ["momentum", "rollouts", "shapes", "success", "models"]
-        .iter()
-        .flat_map(|e| std::fs::read_dir(runs.join(e)).unwrap())
-        .map(|d| d.unwrap().path().join("report.json"))
-        .collect();
-    assert_eq!(reports.len(), 4 + 2 + 4 + 1 + 2);
+    let reports: Vec<_> = [
+        "momentum", "rollouts", "shapes", "success", "models", "scenes",
+    ]
+    .iter()
+    .flat_map(|e| std::fs::read_dir(runs.join(e)).unwrap())
+    .map(|d| d.unwrap().path())
+    .filter(|p| p.is_dir())
+    .map(|p| p.join("report.json"))
+    .collect();
+    assert_eq!(reports.len(), 4 + 2 + 4 + 1 + 2 + 3);
     assert!(reports.iter().all(|r| r.exists()), "{reports:?}");
 
     // an unknown experiment is refused with the allowed names
@@ -247,7 +267,7 @@ fn the_experiments_command_runs_reduced_and_writes_figures_and_tables() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("momentum, rollouts, shapes, success, models, all"),
+        err.contains("momentum, rollouts, shapes, success, models, scenes, all"),
         "{err}"
     );
 }

@@ -238,3 +238,56 @@ fn the_door_angle_comes_from_motion_capture_of_its_handle() {
     );
     assert_eq!(r["success"], true, "{}", r["hwbridge"]);
 }
+
+#[test]
+fn a_person_from_motion_capture_is_published_as_a_moving_obstacle_beside_a_table() {
+    let env = test_env!("hw-obstacles");
+    let topic = format!("/pwtest{}obstacles/person/pose", std::process::id());
+    let cfg = env.path("obstacles.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "[[scene.obstacle]]\nname = \"table\"\nsize = [0.8, 1.2, 0.72]\n\
+             position = [2.0, 0.0, 0.36]\n\n\
+             [[scene.obstacle]]\nname = \"person\"\nshape = \"capsule\"\nradius = 0.15\n\
+             height = 1.8\nposition = [1.5, 0.0, 0.9]\nmocap_topic = \"{topic}\"\n"
+        ),
+    )
+    .unwrap();
+    // walking along y at 0.5 m/s, 1.5 m in front of the robot
+    let _mocap =
+        pathwise_tests::fake_mocap::FakeMocap::start_path(&topic, |t| [1.5, -1.0 + 0.5 * t, 0.9]);
+    let arm = FakeFci::start_with(READY, 250);
+    let args = [
+        "--seconds",
+        "3",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--joints",
+        "3,4,5,6,7,8,9",
+    ];
+    let r = env.sim_on_hardware("track", &arm.address(), &args, 60);
+    let hw = &r["hwbridge"];
+    // every tenth cycle of 3 s at 1 kHz
+    assert!(f(&r, "hwbridge.obstacle_messages") > 250.0, "{hw}");
+    let obstacles = hw["obstacles"].as_array().unwrap();
+    let table = &obstacles[0];
+    assert_eq!(table["name"], "table");
+    assert_eq!(table["published"], true);
+    assert_eq!(table["position"], serde_json::json!([2.0, 0.0, 0.36]));
+    let person = &obstacles[1];
+    assert_eq!(person["tracked"], true, "{person}");
+    assert_eq!(person["published"], true, "{person}");
+    let p: Vec<f64> = serde_json::from_value(person["position"].clone()).unwrap();
+    let v: Vec<f64> = serde_json::from_value(person["velocity"].clone()).unwrap();
+    // where the capture saw it (carried back at most a poll period along its velocity)
+    assert!(
+        (p[0] - 1.5).abs() < 1e-9 && (p[2] - 0.9).abs() < 1e-9,
+        "{person}"
+    );
+    assert!(p[1] > -1.0 && p[1] < 2.0, "{person}");
+    // the filtered velocity of its poses
+    assert!(v[0].abs() < 0.02 && v[2].abs() < 0.02, "{person}");
+    assert!((v[1] - 0.5).abs() < 0.1, "{person}");
+    assert_eq!(r["success"], true, "{hw}");
+}

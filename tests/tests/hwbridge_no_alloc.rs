@@ -7,6 +7,7 @@
 use pathwise_hwbridge::bridge_loop::{connect, HwbridgeSummary};
 use pathwise_hwbridge::command_gate::{CommandGate, GateParams};
 use pathwise_hwbridge::cycle::BridgeLoop;
+use pathwise_hwbridge::obstacle_feed::ObstacleFeed;
 use pathwise_shared::clock::monotonic_ns;
 use pathwise_shared::config::PathwiseConfig;
 use pathwise_shared::ipc;
@@ -72,7 +73,18 @@ fn the_hwbridge_cycle_never_reaches_the_system_allocator_after_warm_up() {
     let names = ServiceNames::new(&format!("pathwise-test-hwnoalloc-{}", std::process::id()));
     let node = ipc::node("hwnoalloc").unwrap();
     let cmd_pub = ipc::sole_publisher::<Command>(&node, &names.command()).unwrap();
-    let mut lp = BridgeLoop::open(&node, &names, gate).unwrap();
+    // with the obstacles it publishes every tenth cycle: a table and a person on a path
+    let scene: pathwise_shared::config::SceneConfig = toml::from_str(
+        "[[obstacle]]\nname = \"table\"\nsize = [0.8, 1.2, 0.72]\nposition = [2.0, 0.0, 0.36]\n\n\
+         [[obstacle]]\nname = \"person\"\nshape = \"capsule\"\nradius = 0.15\nheight = 1.8\n\
+         path = [[0.0, 1.5, -1.0, 0.9], [2.0, 1.5, 1.0, 0.9]]\n",
+    )
+    .unwrap();
+    let feed = ObstacleFeed::open(&node, &names, &scene, None).unwrap();
+    assert!(feed.is_some());
+    let mut lp = BridgeLoop::open(&node, &names, gate)
+        .unwrap()
+        .with_obstacles(feed);
     let mut hw = connect(&cfg, &chain, &fake.address()).unwrap();
     let mut summary = HwbridgeSummary::default();
     let mut cmd = Command {
@@ -101,8 +113,12 @@ fn the_hwbridge_cycle_never_reaches_the_system_allocator_after_warm_up() {
     let arm = fake.report();
     assert_eq!(arm.reflex, None);
     assert!(summary.watchdog_stops >= 1, "the hold path ran too");
+    assert!(
+        lp.obstacles().unwrap().messages >= 350,
+        "obstacles published"
+    );
     assert_eq!(
         allocations, 0,
-        "system allocations in 3000 hwbridge cycles (franka-rs read/write, iceoryx2, the gate)"
+        "system allocations in 3000 hwbridge cycles (franka-rs read/write, iceoryx2, the gate, the obstacles)"
     );
 }

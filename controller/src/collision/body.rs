@@ -193,6 +193,7 @@ impl RobotBody {
     }
 
     /// The shapes, in their frames.
+    #[inline]
     pub fn parts(&self) -> &[BodyPart] {
         &self.parts[..self.n_parts]
     }

@@ -5,12 +5,25 @@
 
 use super::body::{RobotBody, MAX_BODY_SHAPES, NO_SHAPE};
 use super::distance::{obstacle_distance, shape_distance, PlacedShape};
-use super::scene::PlannedScene;
+use super::scene::{PlannedObstacle, PlannedScene};
 use super::self_pairs::{self_collision_pairs, PairCensus};
 use crate::kinematic::{KinematicManipulator, KinematicState};
+use crate::manipulation::geometry::norm;
 use pathwise_shared::config::{CollisionConfig, PathwiseConfig};
 use pathwise_shared::model::{ModelError, RobotDescription};
+use pathwise_shared::ObstacleStates;
 use std::cell::RefCell;
+
+/// How old the obstacles of a plan are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObstacleFreshness {
+    /// No obstacle state received yet: nothing to avoid.
+    NoneReceived,
+    /// The newest state is within `collision.obstacle_max_age_s`.
+    Fresh,
+    /// The newest state is older: kept, with a growing margin.
+    Stale,
+}
 
 /// The smallest clearances of one state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,13 +104,32 @@ impl WholeBodyClearance {
         (self.cfg.obstacles && !self.scene.obstacles().is_empty()) || !self.pairs.is_empty()
     }
 
-    /// The margin kept from obstacle `o`: `margin_m`, and `speed_margin_s` of its travel
-    /// when it moves (a protective separation that grows with the obstacle's speed).
+    /// Takes the newest checked obstacles `m` (none: none published) for a plan that starts
+    /// at `t` (s). A state older than `collision.obstacle_max_age_s` is stale: its obstacles
+    /// are kept, predicted on from it, with the margin growing at `stale_growth_mps` for as
+    /// long as nothing newer comes. No allocation.
+    pub fn take_obstacles(&mut self, m: Option<&ObstacleStates>, t: f64) -> ObstacleFreshness {
+        let Some(m) = m else {
+            self.scene.clear();
+            return ObstacleFreshness::NoneReceived;
+        };
+        self.scene.update(m, t);
+        if self
+            .scene
+            .age_past(self.cfg.obstacle_max_age_s, self.cfg.stale_growth_mps)
+        {
+            ObstacleFreshness::Stale
+        } else {
+            ObstacleFreshness::Fresh
+        }
+    }
+
+    /// The margin kept from obstacle `o`: `margin_m`, `speed_margin_s` of its travel when it
+    /// moves (a protective separation that grows with the obstacle's speed), and the distance
+    /// it could have come while its state is stale.
     #[inline]
-    fn margin_of(&self, o: &super::scene::PlannedObstacle) -> f64 {
-        let v = o.velocity;
-        self.cfg.margin_m
-            + self.cfg.speed_margin_s * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+    fn margin_of(&self, o: &PlannedObstacle) -> f64 {
+        self.cfg.margin_m + self.cfg.speed_margin_s * norm(o.velocity) + self.scene.unknown_margin_m
     }
 
     #[inline]
@@ -256,5 +288,47 @@ mod tests {
         person.velocity = [0.0; 3];
         c.scene = scene_with(person);
         assert_eq!(c.cost(&x, 35), 0.0);
+    }
+
+    #[test]
+    fn a_stale_obstacle_is_kept_with_a_margin_that_grows() {
+        let cfg = PathwiseConfig::default();
+        let desc = cfg.robot_description().unwrap();
+        let model = KinematicManipulator::new(&desc, &cfg.robot).unwrap();
+        let body = RobotBody::new(&desc, &cfg.robot).unwrap();
+        let x = model.state([0.0, 0.0, 0.0], &cfg.robot.start_q[3..]);
+        let mut c = WholeBodyClearance::new(body, &cfg.collision, 0.01, Vec::new());
+        // a wall 0.3 m behind the base's back face, published at t = 0
+        let mut m = ObstacleStates {
+            n: 1,
+            ..Default::default()
+        };
+        m.obstacles[0] = ObstacleState {
+            shape: 1,
+            half_extents: [0.05, 1.0, 0.5],
+            position: [-0.475 - 0.3 - 0.05, 0.0, 0.5],
+            ..Default::default()
+        };
+        assert_eq!(c.take_obstacles(Some(&m), 0.1), ObstacleFreshness::Fresh);
+        assert_eq!(c.cost(&x, 0), 0.0, "0.3 m is beyond the 0.1 m margin");
+        // 0.2 s past the 0.5 s age limit: 0.3 m more margin at 1.5 m/s
+        let max_age = cfg.collision.obstacle_max_age_s;
+        assert_eq!(
+            c.take_obstacles(Some(&m), max_age + 0.2),
+            ObstacleFreshness::Stale
+        );
+        assert_eq!(c.scene.obstacles().len(), 1, "kept");
+        assert!((c.scene.unknown_margin_m - 0.3).abs() < 1e-9);
+        let stale = c.cost(&x, 0);
+        assert!(stale > 0.0);
+        // and more the longer it stays stale
+        c.take_obstacles(Some(&m), max_age + 0.4);
+        assert!(c.cost(&x, 0) > stale);
+        // a fresh state again: the margin is the configured one
+        m.header.stamp_ns = 1_000_000_000;
+        assert_eq!(c.take_obstacles(Some(&m), 1.05), ObstacleFreshness::Fresh);
+        assert_eq!(c.cost(&x, 0), 0.0);
+        assert_eq!(c.take_obstacles(None, 2.0), ObstacleFreshness::NoneReceived);
+        assert!(c.scene.obstacles().is_empty());
     }
 }

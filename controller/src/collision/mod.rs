@@ -9,7 +9,7 @@ mod scene;
 mod self_pairs;
 
 pub use body::{BodyPart, LocalShape, RobotBody, MAX_BODY_SHAPES, NO_SHAPE};
-pub use clearance::{Clearances, WholeBodyClearance};
+pub use clearance::{Clearances, ObstacleFreshness, WholeBodyClearance};
 pub use distance::{
     capsule_distance, obstacle_distance, shape_distance, upright_boxes_distance, PlacedShape,
 };

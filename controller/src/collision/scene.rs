@@ -66,6 +66,9 @@ pub struct PlannedScene {
     n: usize,
     /// Seconds from the obstacles' time stamp to the start of the plan.
     pub lead_s: f64,
+    /// Margin added to every obstacle while its state is stale (m): how far it could have
+    /// come since it was last seen ([`PlannedScene::age_past`]).
+    pub unknown_margin_m: f64,
 }
 
 impl Default for PlannedScene {
@@ -80,6 +83,7 @@ impl Default for PlannedScene {
             }; MAX_OBSTACLES],
             n: 0,
             lead_s: 0.0,
+            unknown_margin_m: 0.0,
         }
     }
 }
@@ -104,11 +108,22 @@ impl PlannedScene {
             self.n += 1;
         }
         self.lead_s = (t_plan - m.header.stamp_ns as f64 * 1e-9).max(0.0);
+        self.unknown_margin_m = 0.0;
+    }
+
+    /// Marks the state stale once it is older than `max_age_s`: every obstacle's margin grows
+    /// by `growth_mps` per second past that age, while its prediction carries on from the last
+    /// state. Returns whether it is stale.
+    pub fn age_past(&mut self, max_age_s: f64, growth_mps: f64) -> bool {
+        let past = self.lead_s - max_age_s;
+        self.unknown_margin_m = growth_mps * past.max(0.0);
+        past > 0.0
     }
 
     /// No obstacles.
     pub fn clear(&mut self) {
         self.n = 0;
+        self.unknown_margin_m = 0.0;
     }
 
     /// The obstacles.

@@ -3,6 +3,8 @@
 
 use super::task_server::{TaskAction, TaskJudge, TaskProgress, TaskServer};
 use super::{ControllerError, ControllerSummary};
+use crate::collision::{ObstacleFreshness, WholeBodyClearance};
+use crate::kinematic::KinematicState;
 use crate::model::{Cost, Dynamics};
 use crate::mppi::{IterationStats, Mppi};
 use pathwise_shared::clock::{monotonic_ns, ClockMode};
@@ -33,9 +35,15 @@ pub trait Problem: TaskJudge {
     /// Before the iteration at time `t` from `x0`: phase decisions. True resets the solver's
     /// sequence (a new goal).
     fn prepare(&mut self, t: f64, x0: &<Self::Model as Dynamics>::State) -> bool;
-    /// Before the iteration at time `t`: the newest checked obstacles (none: none fresh
-    /// enough, or none published). No allocation.
-    fn set_obstacles(&mut self, obstacles: Option<&ObstacleStates>, t: f64);
+    /// Before the iteration at time `t`: the newest checked obstacles (none: none
+    /// published); how old they are. No allocation.
+    fn set_obstacles(&mut self, obstacles: Option<&ObstacleStates>, t: f64) -> ObstacleFreshness;
+    /// The whole-body clearance term of the coming plan (none: none configured) and the
+    /// robot's part of `x0` it measures.
+    fn collision_at<'a>(
+        &'a self,
+        x0: &'a <Self::Model as Dynamics>::State,
+    ) -> Option<(&'a WholeBodyClearance, &'a KinematicState)>;
     /// The cost of the coming iteration.
     fn cost(&self) -> &Self::Cost;
     /// Writes the solution as joint-velocity knots into `plan.u`.
@@ -72,6 +80,10 @@ pub fn control_loop<P: Problem>(
     let mut obstacles = ObstacleStates::default();
     let mut have_obstacles = false;
     let mut obstacles_rejected = 0u64;
+    let mut stale_plans = 0u64;
+    let mut stale = false;
+    let mut contact_plans = 0u64;
+    let mut in_contact = false;
     let task_sub = ipc::task_subscriber(&node, &names.task()).map_err(ipc_err)?;
     let status_pub =
         ipc::sole_publisher::<TaskStatus>(&node, &names.task_status()).map_err(ipc_err)?;
@@ -194,7 +206,51 @@ pub fn control_loop<P: Problem>(
         let x0 = problem.start_state(&state);
         let t0 = state.header.stamp_ns as f64 * 1e-9;
         let wall0 = monotonic_ns();
-        problem.set_obstacles(have_obstacles.then_some(&obstacles), t0);
+        let now_stale = problem.set_obstacles(have_obstacles.then_some(&obstacles), t0)
+            == ObstacleFreshness::Stale;
+        if now_stale {
+            stale_plans += 1;
+        }
+        if now_stale != stale {
+            if now_stale {
+                tracing::warn!(
+                    "controller: obstacle states stale ({:.2} s old): planning around their last prediction with a growing margin",
+                    t0 - obstacles.header.stamp_ns as f64 * 1e-9
+                );
+            } else {
+                tracing::info!("controller: obstacle states fresh again");
+            }
+            stale = now_stale;
+        }
+        // a start in contact (placed into an obstacle, or folded into itself): said, and
+        // planned out of by the clearance cost's indicator (eq. 26), not frozen in
+        if let Some((term, x)) = problem.collision_at(&x0) {
+            let c = term.clearances(x, term.scene.lead_s);
+            let touching = c.obstacle_m <= 0.0 || c.self_m <= 0.0;
+            if touching {
+                contact_plans += 1;
+            }
+            if touching != in_contact {
+                if touching {
+                    if c.obstacle_m <= 0.0 {
+                        tracing::warn!(
+                            "controller: {} is in contact with an obstacle ({:.3} m deep): planning out of it",
+                            term.body.links[c.obstacle_link],
+                            -c.obstacle_m
+                        );
+                    }
+                    if c.self_m <= 0.0 {
+                        tracing::warn!(
+                            "controller: two links are in contact ({:.3} m deep): planning out of it",
+                            -c.self_m
+                        );
+                    }
+                } else {
+                    tracing::info!("controller: out of contact");
+                }
+                in_contact = touching;
+            }
+        }
         if problem.prepare(t0, &x0) {
             mppi.reset();
         }
@@ -289,6 +345,8 @@ pub fn control_loop<P: Problem>(
     let mut summary =
         ControllerSummary::from_samples(&times_ms, &stage, &rollouts, mppi.params(), n);
     summary.obstacles_rejected = obstacles_rejected;
+    summary.obstacles_stale_plans = stale_plans;
+    summary.plans_in_contact = contact_plans;
     Ok(summary)
 }
 

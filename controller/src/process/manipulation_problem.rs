@@ -3,8 +3,9 @@
 //! model with a holonomic base.
 
 use super::{ControllerError, JointMap, Problem, TaskJudge, TaskProgress};
+use crate::collision::{ObstacleFreshness, WholeBodyClearance};
 use crate::kinematic::Frame;
-use crate::kinematic::{KinematicManipulator, MAX_ARM_DOF};
+use crate::kinematic::{KinematicManipulator, KinematicState, MAX_ARM_DOF};
 use crate::manipulation::{
     BaseFootprint, HandGeometry, ManipulationCost, ManipulationState, ObjectModel, PhaseInputs,
     PhaseSwitch, ReducedManipulation, WristGeometry,
@@ -28,7 +29,6 @@ pub struct ManipulationProblem<D> {
     object_name: String,
     object_tolerance: f64,
     reach_limit: f64,
-    obstacle_max_age_s: f64,
     _model: std::marker::PhantomData<fn() -> D>,
 }
 
@@ -89,7 +89,6 @@ impl<D> ManipulationProblem<D> {
         cost.collision =
             super::reach_problem::whole_body_clearance(cfg, desc, &reduced.robot, &map)?;
         Ok(Self {
-            obstacle_max_age_s: cfg.collision.obstacle_max_age_s,
             cost,
             phases: PhaseSwitch::new(&cfg.manipulation),
             reach_limit: super::reach_problem::arm_reach(&reduced.robot),
@@ -154,13 +153,18 @@ where
         self.reduced.state(robot, q, qd)
     }
 
-    fn set_obstacles(&mut self, obstacles: Option<&ObstacleStates>, t: f64) {
-        super::reach_problem::take_obstacles(
-            self.cost.collision.as_mut(),
-            obstacles,
-            t,
-            self.obstacle_max_age_s,
-        );
+    fn set_obstacles(&mut self, obstacles: Option<&ObstacleStates>, t: f64) -> ObstacleFreshness {
+        match self.cost.collision.as_mut() {
+            Some(c) => c.take_obstacles(obstacles, t),
+            None => ObstacleFreshness::NoneReceived,
+        }
+    }
+
+    fn collision_at<'a>(
+        &'a self,
+        x0: &'a ManipulationState,
+    ) -> Option<(&'a WholeBodyClearance, &'a KinematicState)> {
+        self.cost.collision.as_ref().map(|c| (c, &x0.robot))
     }
 
     fn prepare(&mut self, t: f64, x0: &ManipulationState) -> bool {

@@ -93,6 +93,14 @@ pub struct ControllerSummary {
     /// Obstacle states refused ([`pathwise_shared::ObstacleStates::check`]).
     #[serde(default)]
     pub obstacles_rejected: u64,
+    /// Plans made while the newest obstacle state was older than
+    /// `collision.obstacle_max_age_s` (kept, with a growing margin).
+    #[serde(default)]
+    pub obstacles_stale_plans: u64,
+    /// Plans that started with a link touching an obstacle or another link (the planner's
+    /// own shapes).
+    #[serde(default)]
+    pub plans_in_contact: u64,
 }
 
 impl ControllerSummary {
@@ -131,6 +139,8 @@ impl ControllerSummary {
             stage_us_p50: stage_p50,
             model: String::new(),
             obstacles_rejected: 0,
+            obstacles_stale_plans: 0,
+            plans_in_contact: 0,
         }
     }
 }

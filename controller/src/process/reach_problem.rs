@@ -2,7 +2,7 @@
 //! differential or holonomic base, or on a fixed stand.
 
 use super::{JointMap, Problem, TaskJudge, TaskProgress};
-use crate::collision::WholeBodyClearance;
+use crate::collision::{ObstacleFreshness, WholeBodyClearance};
 use crate::kinematic::Frame;
 use crate::kinematic::{KinematicManipulator, KinematicState, MAX_ARM_DOF};
 use crate::mppi::Mppi;
@@ -20,7 +20,6 @@ pub struct ReachProblem {
     target: [f64; 3],
     thetas: [f64; MAX_KNOTS + 1],
     arm_q: [f64; MAX_ARM_DOF],
-    obstacle_max_age_s: f64,
 }
 
 impl ReachProblem {
@@ -43,7 +42,6 @@ impl ReachProblem {
             target: [0.0; 3],
             thetas: [0.0; MAX_KNOTS + 1],
             arm_q: [0.0; MAX_ARM_DOF],
-            obstacle_max_age_s: cfg.collision.obstacle_max_age_s,
         })
     }
 }
@@ -85,23 +83,6 @@ pub(super) fn whole_body_clearance(
     Ok(c)
 }
 
-/// Takes the newest obstacles (or none) into `collision` for a plan starting at `t`: an
-/// obstacle state older than `max_age_s` is dropped.
-pub(super) fn take_obstacles(
-    collision: Option<&mut WholeBodyClearance>,
-    obstacles: Option<&ObstacleStates>,
-    t: f64,
-    max_age_s: f64,
-) {
-    let Some(c) = collision else {
-        return;
-    };
-    match obstacles {
-        Some(o) if t - o.header.stamp_ns as f64 * 1e-9 <= max_age_s => c.scene.update(o, t),
-        _ => c.scene.clear(),
-    }
-}
-
 /// An upper bound of the arm's reach from its mount: the sum of its joint offsets.
 pub(super) fn arm_reach(model: &KinematicManipulator) -> f64 {
     model.reach_bound()
@@ -130,13 +111,18 @@ impl Problem for ReachProblem {
         false
     }
 
-    fn set_obstacles(&mut self, obstacles: Option<&ObstacleStates>, t: f64) {
-        take_obstacles(
-            self.cost.collision.as_mut(),
-            obstacles,
-            t,
-            self.obstacle_max_age_s,
-        );
+    fn set_obstacles(&mut self, obstacles: Option<&ObstacleStates>, t: f64) -> ObstacleFreshness {
+        match self.cost.collision.as_mut() {
+            Some(c) => c.take_obstacles(obstacles, t),
+            None => ObstacleFreshness::NoneReceived,
+        }
+    }
+
+    fn collision_at<'a>(
+        &'a self,
+        x0: &'a KinematicState,
+    ) -> Option<(&'a WholeBodyClearance, &'a KinematicState)> {
+        self.cost.collision.as_ref().map(|c| (c, x0))
     }
 
     fn cost(&self) -> &ReachTaskCost {

@@ -11,6 +11,8 @@ pub mod ros2_msgs;
 pub mod ros2_node;
 #[cfg(feature = "ros2")]
 mod ros2_object;
+#[cfg(feature = "ros2")]
+mod ros2_poses;
 mod royal_panda;
 
 #[cfg(feature = "franka")]
@@ -23,4 +25,6 @@ pub use interface::{
 pub use ros2_base::{Ros2Base, COMMAND_HOLD_NS};
 #[cfg(feature = "ros2")]
 pub use ros2_object::Ros2Object;
+#[cfg(feature = "ros2")]
+pub use ros2_poses::Ros2Poses;
 pub use royal_panda::{HardwareError, HardwareInterface, RoyalPandaHardware, StartError};

@@ -22,6 +22,11 @@ impl Time {
             nanosec: ns.rem_euclid(1_000_000_000) as u32,
         }
     }
+
+    /// Nanoseconds of its clock (0: unstamped).
+    pub fn to_ns(&self) -> i64 {
+        self.sec as i64 * 1_000_000_000 + self.nanosec as i64
+    }
 }
 
 /// `std_msgs/Header`.

@@ -37,3 +37,31 @@ pub fn topic(
     node.create_topic(&n, MessageTypeName::new(pkg, ty), &qos)
         .map_err(|e| format!("topic {name}: {e:?}"))
 }
+
+/// Starts thread `name`: `setup` makes its node and subscriptions there, then `run` reads
+/// them until it is told to stop. Returns the thread once `setup` succeeded, or why it did
+/// not (or why the thread could not start).
+pub fn spawn_reader<T: 'static>(
+    name: &str,
+    setup: impl FnOnce() -> Result<T, String> + Send + 'static,
+    run: impl FnOnce(T) + Send + 'static,
+) -> Result<std::thread::JoinHandle<()>, String> {
+    let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<(), String>>();
+    let thread = std::thread::Builder::new()
+        .name(name.into())
+        .spawn(move || match setup() {
+            Ok(x) => {
+                let _ = ready_tx.send(Ok(()));
+                run(x);
+            }
+            Err(e) => {
+                let _ = ready_tx.send(Err(e));
+            }
+        })
+        .map_err(|e| format!("cannot start its thread: {e}"))?;
+    match ready_rx.recv() {
+        Ok(Ok(())) => Ok(thread),
+        Ok(Err(e)) => Err(e),
+        Err(_) => Err("its thread ended at start".into()),
+    }
+}

@@ -5,7 +5,7 @@
 //! consecutive poses. A ROS 2 thread of its own; the 1 kHz loop reads atomics.
 
 use super::ros2_msgs::PoseStamped;
-use super::ros2_node::{node, topic};
+use super::ros2_node::{node, spawn_reader, topic};
 use super::{ObjectSource, StartError};
 use pathwise_shared::clock::monotonic_ns;
 use pathwise_shared::config::ObjectConfig;
@@ -46,31 +46,20 @@ impl Ros2Object {
             reason,
         };
         let shared = Arc::new(Shared::default());
-        let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<(), String>>();
         let thread = {
             let (shared, object, name) =
                 (Arc::clone(&shared), object.clone(), topic_name.to_string());
-            std::thread::Builder::new()
-                .name("object-ros2".into())
-                .spawn(move || {
-                    let setup = || -> Result<_, String> {
-                        let (ctx, mut n) = node("pathwise_hwbridge_object")?;
-                        let t = topic(&mut n, &name, "geometry_msgs", "PoseStamped", false)?;
-                        let sub = n
-                            .create_subscription::<PoseStamped>(&t, None)
-                            .map_err(|e| format!("{e:?}"))?;
-                        Ok((ctx, n, sub))
-                    };
-                    let (_ctx, _node, sub) = match setup() {
-                        Ok(x) => {
-                            let _ = ready_tx.send(Ok(()));
-                            x
-                        }
-                        Err(e) => {
-                            let _ = ready_tx.send(Err(e));
-                            return;
-                        }
-                    };
+            spawn_reader(
+                "object-ros2",
+                move || {
+                    let (ctx, mut n) = node("pathwise_hwbridge_object")?;
+                    let t = topic(&mut n, &name, "geometry_msgs", "PoseStamped", false)?;
+                    let sub = n
+                        .create_subscription::<PoseStamped>(&t, None)
+                        .map_err(|e| format!("{e:?}"))?;
+                    Ok((ctx, n, sub))
+                },
+                move |(_ctx, _node, sub)| {
                     let mut last: Option<(f64, i64)> = None;
                     let mut qd = 0.0;
                     while !shared.stop.load(Ordering::Relaxed) {
@@ -91,14 +80,10 @@ impl Ros2Object {
                         }
                         std::thread::sleep(POLL);
                     }
-                })
-                .map_err(|e| fail(format!("cannot start its thread: {e}")))?
+                },
+            )
+            .map_err(fail)?
         };
-        match ready_rx.recv() {
-            Ok(Ok(())) => {}
-            Ok(Err(e)) => return Err(fail(e)),
-            Err(_) => return Err(fail("its thread ended at start".into())),
-        }
         let deadline = monotonic_ns() + (timeout_s * 1e9) as i64;
         while shared.at_ns.load(Ordering::Acquire) == 0 {
             if monotonic_ns() > deadline {

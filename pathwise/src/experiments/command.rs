@@ -9,6 +9,7 @@ use super::models::Models;
 use super::momentum::Momentum;
 use super::rollouts::Rollouts;
 use super::runner;
+use super::scenes::Scenes;
 use super::shapes::Shapes;
 use super::success::Success;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -20,7 +21,7 @@ use std::path::{Path, PathBuf};
 /// Arguments of `pathwise experiments`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ExperimentsArgs {
-    /// Experiment: momentum, rollouts, shapes, success, models, or all.
+    /// Experiment: momentum, rollouts, shapes, success, models, scenes, or all.
     #[arg(default_value = "all")]
     pub name: String,
     /// Output folder (figures, tables, README.md, and every run's folder under runs/).
@@ -56,6 +57,7 @@ pub fn all() -> Vec<Box<dyn Experiment>> {
         Box::new(Shapes),
         Box::new(Success),
         Box::new(Models),
+        Box::new(Scenes),
     ]
 }
 

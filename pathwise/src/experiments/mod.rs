@@ -6,6 +6,7 @@ mod models;
 mod momentum;
 mod rollouts;
 mod runner;
+mod scenes;
 mod shapes;
 mod stats;
 mod success;

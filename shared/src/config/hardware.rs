@@ -164,7 +164,7 @@ impl HardwareConfig {
 }
 
 /// An absolute ROS 2 topic name (`/a/b_c`): what ros2-client accepts without a namespace.
-fn is_ros_topic(t: &str) -> bool {
+pub(crate) fn is_ros_topic(t: &str) -> bool {
     t.len() > 1
         && t.starts_with('/')
         && !t.ends_with('/')

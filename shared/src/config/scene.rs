@@ -79,6 +79,13 @@ pub struct ObstacleConfig {
     /// The path starts over after its last waypoint, which must then be the first one's
     /// position. Default false.
     pub repeat: bool,
+    /// On the robot: the ROS 2 topic of this obstacle's pose from motion capture
+    /// (`geometry_msgs/PoseStamped`, e.g. `/vrpn_mocap/person/pose`, the capture's frame being
+    /// the world). hwbridge publishes it where the capture sees it (the centre at the pose's
+    /// position, a box turned by its yaw) with the filtered velocity of its poses, and leaves
+    /// it out until its first pose. `position` or `path` stay required: where it stands in the
+    /// simulated world. Needs hwbridge built with the `ros2` feature. Default none.
+    pub mocap_topic: Option<String>,
 }
 
 impl ObstacleConfig {
@@ -130,6 +137,18 @@ impl ObstacleConfig {
         };
         if self.name.trim().is_empty() {
             return bad("name", &self.name, "a non-empty name");
+        }
+        if let Some(t) = self
+            .mocap_topic
+            .as_ref()
+            .filter(|t| !super::hardware::is_ros_topic(t))
+        {
+            return bad(
+                "mocap_topic",
+                t,
+                "an absolute ROS 2 topic name: '/' then letters, digits, '_' and '/', no '//', \
+                 not ending in '/'",
+            );
         }
         match self.shape {
             ObstacleShapeKind::Box => {
@@ -269,8 +288,14 @@ pub struct CollisionConfig {
     /// The indicator of eq. 26: added for every pair in contact (clearance <= 0). Default 500.
     pub contact_weight: f64,
     /// Obstacles are predicted over the horizon at the velocity last published for them; an
-    /// obstacle state older than this is dropped from the planner's scene (s). Default 0.5.
+    /// obstacle state older than this is stale: where the obstacles are is no longer known,
+    /// and the planner keeps predicting them from it with a margin that grows by
+    /// `stale_growth_mps` per second past this age (s). Default 0.5.
     pub obstacle_max_age_s: f64,
+    /// How fast a stale obstacle's margin grows (m per s past `obstacle_max_age_s`): as fast as
+    /// the obstacle could have come closer while it was not seen. Default 1.5, a person's
+    /// brisk walk.
+    pub stale_growth_mps: f64,
 }
 
 impl Default for CollisionConfig {
@@ -284,6 +309,7 @@ impl Default for CollisionConfig {
             clearance_weight: 5000.0,
             contact_weight: 500.0,
             obstacle_max_age_s: 0.5,
+            stale_growth_mps: 1.5,
         }
     }
 }
@@ -318,6 +344,13 @@ impl CollisionConfig {
             self.obstacle_max_age_s,
             0.001,
             60.0,
+        )?;
+        check_range(
+            file,
+            "collision.stale_growth_mps",
+            self.stale_growth_mps,
+            0.0,
+            10.0,
         )
     }
 }

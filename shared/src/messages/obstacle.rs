@@ -22,6 +22,27 @@ pub struct ObstacleState {
     pub velocity: [f64; 3],
 }
 
+impl ObstacleState {
+    /// Obstacle `id` of a scene, configured as `o`, at `position` turned by `yaw` and moving
+    /// at `velocity`.
+    pub fn of(
+        o: &crate::config::ObstacleConfig,
+        id: usize,
+        position: [f64; 3],
+        yaw: f64,
+        velocity: [f64; 3],
+    ) -> Self {
+        Self {
+            shape: o.shape.code(),
+            id: id as u32,
+            half_extents: o.half_extents(),
+            position,
+            yaw,
+            velocity,
+        }
+    }
+}
+
 /// Why an [`ObstacleStates`] message was refused.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ObstacleRejection {
@@ -74,17 +95,17 @@ impl ObstacleStates {
         };
         for (i, o) in scene.obstacle.iter().take(MAX_OBSTACLES).enumerate() {
             let (position, velocity) = o.motion_at(t_s);
-            m.obstacles[i] = ObstacleState {
-                shape: o.shape.code(),
-                id: i as u32,
-                half_extents: o.half_extents(),
-                position,
-                yaw: o.yaw,
-                velocity,
-            };
-            m.n = i as u32 + 1;
+            m.push(ObstacleState::of(o, i, position, o.yaw, velocity));
         }
         m
+    }
+
+    /// Appends `o` (dropped when the message is full).
+    pub fn push(&mut self, o: ObstacleState) {
+        if let Some(slot) = self.obstacles.get_mut(self.n as usize) {
+            *slot = o;
+            self.n += 1;
+        }
     }
 
     /// Checks every entry: what a receiver must do before it plans with them.
