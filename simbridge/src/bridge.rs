@@ -149,6 +149,8 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     let desc = cfg.robot_description().map_err(WorldError::from)?;
     let mut monitor = ObstacleMonitor::new(&desc, world.chain(), &cfg.scene);
     let mut self_monitor = SelfContactMonitor::new(&desc, world.chain());
+    // the links' poses of each step, placed once for both monitors
+    let mut link_poses = Vec::with_capacity(world.chain().elements.len());
     let mut last_push = (0u64, 0u64);
     let gate_ns = args
         .planner_gate
@@ -216,6 +218,9 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
         state.wall_ns = monotonic_ns();
         let _ = state_pub.send_copy(state);
         let run_s = summary.steps as f64 * cfg.sim.dt;
+        if monitor.is_some() || self_monitor.is_some() {
+            world.chain().link_poses(&state.q[..n], &mut link_poses);
+        }
         if let Some(m) = monitor.as_mut() {
             // the obstacles where the world has them now, for the planner and the report
             let _ = obstacle_pub.send_copy(ObstacleStates::from_scene(
@@ -223,10 +228,10 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
                 run_s,
                 Header::new(seq, producer, t_ns),
             ));
-            m.observe(&state.q[..n], run_s);
+            m.observe(&link_poses, run_s);
         }
         if let Some(m) = self_monitor.as_mut() {
-            m.observe(&state.q[..n], run_s);
+            m.observe(&link_poses, run_s);
         }
         notifier.ready("publishing state");
         notifier.watchdog();

@@ -134,11 +134,9 @@ pub(crate) fn robot_link_shapes(
 
 /// The measurement (sized at start; no allocation per step).
 pub struct ObstacleMonitor {
-    chain: SerialChain,
     shapes: Vec<LinkShape>,
     links: Vec<String>,
     obstacles: Vec<(ObstacleConfig, SharedShape)>,
-    poses: Vec<Isometry3<f64>>,
     link_min: Vec<f32>,
     min: (f32, usize, usize, f64),
     touching: Vec<bool>,
@@ -165,7 +163,6 @@ impl ObstacleMonitor {
             .collect();
         let pairs = links.len() * obstacles.len();
         Some(Self {
-            chain: chain.clone(),
             link_min: vec![f32::INFINITY; links.len()],
             links,
             shapes,
@@ -178,13 +175,12 @@ impl ObstacleMonitor {
             steps_touching: vec![0; pairs],
             first_s: vec![0.0; pairs],
             obstacles,
-            poses: Vec::with_capacity(chain.elements.len()),
         })
     }
 
-    /// Measures the robot at joints `q` and the obstacles at `t` seconds from the start.
-    pub fn observe(&mut self, q: &[f64], t: f64) {
-        self.chain.link_poses(q, &mut self.poses);
+    /// Measures the robot with the chain's link poses `poses` (`SerialChain::link_poses` of
+    /// the measured joints) and the obstacles at `t` seconds from the start.
+    pub fn observe(&mut self, poses: &[Isometry3<f64>], t: f64) {
         let n_obstacles = self.obstacles.len();
         self.now.fill(false);
         for (k, (o, oshape)) in self.obstacles.iter().enumerate() {
@@ -192,7 +188,7 @@ impl ObstacleMonitor {
             let obound = oshape.compute_local_bounding_sphere();
             let ocentre = opose * obound.center;
             for s in &self.shapes {
-                let pose = s.pose(&self.poses);
+                let pose = s.pose(poses);
                 let bound = s.shape.compute_local_bounding_sphere();
                 let lower = (pose * bound.center - ocentre).length() - bound.radius - obound.radius;
                 if lower > NEAR_M && lower > self.link_min[s.link] {

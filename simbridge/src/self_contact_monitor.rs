@@ -57,10 +57,8 @@ struct LinkPair {
 
 /// The measurement (sized at start; no allocation per step).
 pub struct SelfContactMonitor {
-    chain: SerialChain,
     shapes: Vec<LinkShape>,
     links: Vec<String>,
-    poses: Vec<Isometry3<f64>>,
     pairs: Vec<LinkPair>,
     touching_at_start: Vec<[String; 2]>,
     now: Vec<bool>,
@@ -76,9 +74,7 @@ impl SelfContactMonitor {
             return None;
         }
         Some(Self {
-            chain: chain.clone(),
             shapes,
-            poses: Vec::with_capacity(chain.elements.len()),
             pairs: Vec::new(),
             touching_at_start: Vec::new(),
             now: Vec::new(),
@@ -88,14 +84,15 @@ impl SelfContactMonitor {
         })
     }
 
-    /// The smallest distance between the shapes of links `a` and `b` at `self.poses` (m).
-    fn distance(&self, a: usize, b: usize, skip_beyond: f32) -> f32 {
+    /// The smallest distance between the shapes of links `a` and `b` at the link poses
+    /// `poses` (m).
+    fn distance(&self, poses: &[Isometry3<f64>], a: usize, b: usize, skip_beyond: f32) -> f32 {
         let mut best = f32::INFINITY;
         for sa in self.shapes.iter().filter(|s| s.link == a) {
-            let pa = sa.pose(&self.poses);
+            let pa = sa.pose(poses);
             let ba = sa.shape.compute_local_bounding_sphere();
             for sb in self.shapes.iter().filter(|s| s.link == b) {
-                let pb = sb.pose(&self.poses);
+                let pb = sb.pose(poses);
                 let bb = sb.shape.compute_local_bounding_sphere();
                 let lower = (pa * ba.center - pb * bb.center).length() - ba.radius - bb.radius;
                 if lower > skip_beyond.min(best) {
@@ -109,16 +106,16 @@ impl SelfContactMonitor {
         best
     }
 
-    /// Measures the robot at joints `q`, `t` seconds from the start. The first call picks the
-    /// pairs (links apart in the chain, clear of each other now).
-    pub fn observe(&mut self, q: &[f64], t: f64) {
-        self.chain.link_poses(q, &mut self.poses);
+    /// Measures the robot with the chain's link poses `poses` (`SerialChain::link_poses` of
+    /// the measured joints), `t` seconds from the start. The first call picks the pairs
+    /// (links apart in the chain, clear of each other now).
+    pub fn observe(&mut self, poses: &[Isometry3<f64>], t: f64) {
         if !self.started {
             self.started = true;
             // links in chain order: neighbours share a joint and always touch there
             for a in 0..self.links.len() {
                 for b in a + 2..self.links.len() {
-                    if self.distance(a, b, f32::INFINITY) <= TOUCHING_M {
+                    if self.distance(poses, a, b, f32::INFINITY) <= TOUCHING_M {
                         self.touching_at_start
                             .push([self.links[a].clone(), self.links[b].clone()]);
                         continue;
@@ -137,7 +134,7 @@ impl SelfContactMonitor {
         }
         for k in 0..self.pairs.len() {
             let (a, b) = (self.pairs[k].a, self.pairs[k].b);
-            let d = self.distance(a, b, self.min.0.max(TOUCHING_M));
+            let d = self.distance(poses, a, b, self.min.0.max(TOUCHING_M));
             if d < self.min.0 {
                 self.min = (d, k, t);
             }

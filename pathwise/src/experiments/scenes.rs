@@ -12,6 +12,7 @@ use super::stats::{mean_std, median};
 use super::table::{mean_pm, num, Table};
 use crate::plots::{render, Bar, Panel};
 use crate::scenarios;
+use pathwise_simbridge::obstacle_monitor::ObstacleReport;
 use serde_json::json;
 use std::path::Path;
 
@@ -25,18 +26,11 @@ const SCENES: [(&str, bool); 3] = [
     ("cabinet", true),
 ];
 
-/// Contacts of a run's report that the planner caused (any but one the run started in and
-/// left).
+/// Contacts of a run's report that the planner caused
+/// ([`ObstacleReport::caused_contacts`]; none without the bridge's report).
 fn caused_contacts(r: &RunResult) -> usize {
-    r.report["simbridge"]["obstacles"]["contacts"]
-        .as_array()
-        .map(|cs| {
-            cs.iter()
-                .filter(|c| {
-                    c["at_start"] != true || c["at_end"] == true || c["count"].as_u64() > Some(1)
-                })
-                .count()
-        })
+    serde_json::from_value::<ObstacleReport>(r.report["simbridge"]["obstacles"].clone())
+        .map(|o| o.caused_contacts())
         .unwrap_or(0)
 }
 
