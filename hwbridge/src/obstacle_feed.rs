@@ -79,6 +79,17 @@ impl ObstacleFeed {
         scene: &SceneConfig,
         source: Option<Box<dyn PoseSource>>,
     ) -> Result<Option<Self>, IpcError> {
+        Self::open_on(node, &names.obstacles(), scene, source)
+    }
+
+    /// [`Self::open`] on the iceoryx2 service `service` (`pathwise ros2` publishes its
+    /// obstacles on [`ServiceNames::external_obstacles`]).
+    pub fn open_on(
+        node: &iceoryx2::node::Node<Ipc>,
+        service: &str,
+        scene: &SceneConfig,
+        source: Option<Box<dyn PoseSource>>,
+    ) -> Result<Option<Self>, IpcError> {
         if scene.obstacle.is_empty() {
             return Ok(None);
         }
@@ -97,7 +108,7 @@ impl ObstacleFeed {
             scene: scene.clone(),
             tracked,
             source,
-            publisher: ipc::sole_publisher::<ObstacleStates>(node, &names.obstacles())?,
+            publisher: ipc::sole_publisher::<ObstacleStates>(node, service)?,
             producer: ipc::new_producer_id(),
             seq: 0,
             message: ObstacleStates::default(),
@@ -150,9 +161,14 @@ impl ObstacleFeed {
     /// In cycle `cycle` of the bridge (`t_s` seconds into the run, monotonic `now_ns`):
     /// publishes every tenth. No allocation.
     pub fn cycle(&mut self, cycle: u64, t_s: f64, now_ns: i64) {
-        if cycle % EVERY_CYCLES != 1 {
-            return;
+        if cycle % EVERY_CYCLES == 1 {
+            self.publish(t_s, now_ns);
         }
+    }
+
+    /// Publishes the message for `t_s` seconds into the run at monotonic time `now_ns`
+    /// ([`Self::message_at`]). No allocation.
+    pub fn publish(&mut self, t_s: f64, now_ns: i64) {
         self.seq += 1;
         let mut m = self.message;
         self.message_at(t_s, now_ns, &mut m);

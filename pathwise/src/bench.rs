@@ -56,7 +56,8 @@ pub struct RolloutBenchArgs {
     #[arg(long)]
     pub json: bool,
     /// Kinematic model: the obstacles of this scene (as `sim reach --scene` takes it) in the
-    /// whole-body clearance cost, where they stand at the start.
+    /// whole-body clearance cost, where they stand 7 s into the run (the person crossing the
+    /// way ahead).
     #[arg(long)]
     pub scene: Option<String>,
     /// Kinematic model: the self-collision term on (`collision.self_collision`).
@@ -267,8 +268,13 @@ pub fn reach_problem() -> Result<ReachProblem, String> {
     reach_problem_with(None, false)
 }
 
+/// Seconds into the run at which the benchmarks take a scene's obstacles: the built-in
+/// person is then crossing the way to the target 1.4 m ahead of the base at 1 m/s; the
+/// static scenes are the same at any time.
+const SCENE_AT_S: f64 = 7.0;
+
 /// [`reach_problem`] with the whole-body clearance cost: the obstacles of `scene` where they
-/// stand at the start, and the self-collision term when `self_collision`.
+/// stand [`SCENE_AT_S`] into the run, and the self-collision term when `self_collision`.
 pub fn reach_problem_with(
     scene: Option<&crate::scenarios::Scenario>,
     self_collision: bool,
@@ -304,7 +310,7 @@ pub fn reach_problem_with(
             .ok_or("collision.obstacles is off")?;
         let obstacles = pathwise_shared::ObstacleStates::from_scene(
             &cfg.scene,
-            0.0,
+            SCENE_AT_S,
             pathwise_shared::Header::default(),
         );
         c.scene.update(&obstacles, 0.0);

@@ -64,9 +64,10 @@ pub fn load(name: &str) -> Result<Scenario, String> {
                 down([0.40, 0.40, 0.55], 1.0),
             ],
         },
-        // a person (0.3 m wide, 1.8 m tall) walking at 1 m/s along x = 1.4 m, there and back
-        // every 10 s, across the way between targets before and beyond that line: the robot
-        // crosses it twice while the person walks
+        // a person (0.3 m wide, 1.8 m tall) walking across the robot's way at 1 m/s along
+        // x = 1.4 m, from 4 m on one side to 4 m on the other, standing there 8 s and walking
+        // back: the first crossing meets the robot on its way to the target beyond the line,
+        // the way back when it is at or coming from there
         "person" => Scenario {
             name: name.into(),
             obstacles: vec![ObstacleConfig {
@@ -75,9 +76,12 @@ pub fn load(name: &str) -> Result<Scenario, String> {
                 radius: 0.15,
                 height: 1.8,
                 path: vec![
-                    [0.0, 1.4, -2.5, 0.9],
-                    [5.0, 1.4, 2.5, 0.9],
-                    [10.0, 1.4, -2.5, 0.9],
+                    [0.0, 1.4, -4.0, 0.9],
+                    [3.0, 1.4, -4.0, 0.9],
+                    [11.0, 1.4, 4.0, 0.9],
+                    [19.0, 1.4, 4.0, 0.9],
+                    [27.0, 1.4, -4.0, 0.9],
+                    [32.0, 1.4, -4.0, 0.9],
                 ],
                 repeat: true,
                 ..Default::default()

@@ -170,8 +170,9 @@ pub fn run_stack(
         ipc::latest_subscriber(&node, &names.plan()).map_err(|e| e.to_string())?;
     let cmd_sub: LatestSubscriber<Command> =
         ipc::latest_subscriber(&node, &names.command()).map_err(|e| e.to_string())?;
-    let obstacle_sub: LatestSubscriber<pathwise_shared::ObstacleStates> =
-        ipc::latest_subscriber(&node, &names.obstacles()).map_err(|e| e.to_string())?;
+    let mut obstacle_sources =
+        pathwise_shared::obstacle_sources::ObstacleSources::open(&node, &names)
+            .map_err(|e| e.to_string())?;
     let stats_sub: LatestSubscriber<TrackerStats> =
         ipc::latest_subscriber(&node, &names.tracker_stats()).map_err(|e| e.to_string())?;
     let planner_sub: LatestSubscriber<PlannerStats> =
@@ -233,8 +234,10 @@ pub fn run_stack(
             scene.plan(&p);
             plan = Some(p);
         }
-        if let Some(o) = ipc::take_latest(&obstacle_sub) {
-            scene.obstacles(&o);
+        if let (true, _) = obstacle_sources.poll() {
+            if let Some(o) = obstacle_sources.merged() {
+                scene.obstacles(o);
+            }
         }
         if let Some(s) = ipc::take_latest(&stats_sub) {
             if s.header != stats.header {
@@ -351,7 +354,7 @@ pub fn run_stack(
         state_sub,
         plan_sub,
         cmd_sub,
-        obstacle_sub,
+        obstacle_sources,
         stats_sub,
         planner_sub,
         node,

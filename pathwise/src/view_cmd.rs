@@ -63,9 +63,8 @@ pub fn run(args: &ViewArgs) -> Result<i32, String> {
     let state_sub = ipc::latest_subscriber::<RobotState>(&node, &names.state()).map_err(err)?;
     let plan_sub = ipc::latest_subscriber::<Plan>(&node, &names.plan()).map_err(err)?;
     let cmd_sub = ipc::latest_subscriber::<Command>(&node, &names.command()).map_err(err)?;
-    let obstacle_sub =
-        ipc::latest_subscriber::<pathwise_shared::ObstacleStates>(&node, &names.obstacles())
-            .map_err(err)?;
+    let mut obstacle_sources =
+        pathwise_shared::obstacle_sources::ObstacleSources::open(&node, &names).map_err(err)?;
     let tracker_sub =
         ipc::latest_subscriber::<TrackerStats>(&node, &names.tracker_stats()).map_err(err)?;
     let planner_sub =
@@ -92,8 +91,10 @@ pub fn run(args: &ViewArgs) -> Result<i32, String> {
         if let Some(p) = ipc::take_latest(&plan_sub) {
             scene.plan(&p);
         }
-        if let Some(o) = ipc::take_latest(&obstacle_sub) {
-            scene.obstacles(&o);
+        if let (true, _) = obstacle_sources.poll() {
+            if let Some(o) = obstacle_sources.merged() {
+                scene.obstacles(o);
+            }
         }
         if let Some(c) = ipc::take_latest(&cmd_sub) {
             scene.command(&c);

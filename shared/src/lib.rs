@@ -13,6 +13,7 @@ pub mod histogram;
 pub mod ipc;
 pub mod messages;
 pub mod model;
+pub mod obstacle_sources;
 pub mod process;
 pub mod rt;
 pub mod rt_alloc;

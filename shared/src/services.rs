@@ -53,6 +53,11 @@ impl ServiceNames {
     pub fn obstacles(&self) -> String {
         format!("{}/obstacles", self.prefix)
     }
+    /// Obstacles from outside the bridge ([`crate::ObstacleStates`]), from `pathwise ros2`:
+    /// the planner plans with these and the bridge's together.
+    pub fn external_obstacles(&self) -> String {
+        format!("{}/external_obstacles", self.prefix)
+    }
     /// Tracker statistics.
     pub fn tracker_stats(&self) -> String {
         format!("{}/tracker_stats", self.prefix)

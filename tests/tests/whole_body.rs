@@ -4,7 +4,8 @@
 //! bridge measures each link's clearance against the description's own shapes and counts
 //! every contact. A table and a wall on the reach sequence (the base passes the wall's end,
 //! the hand reaches over the table): no contact with the term, contacts without it (so the
-//! obstacles are in the way and the term is what avoids them); the door opened beside a
+//! obstacles are in the way and the term is what avoids them); a person walking across the
+//! way to the targets, there and back, who never touches the robot; the door opened beside a
 //! cabinet in the physics world; bad obstacles refused with the file and key named.
 
 use pathwise_tests::{f, test_env};
@@ -74,6 +75,27 @@ fn without_the_clearance_term_the_same_sequence_hits_the_table() {
         "contacts: {contacts:?}"
     );
     assert_eq!(f(&r, "simbridge.obstacles.min_clearance_m"), 0.0);
+}
+
+#[test]
+fn a_person_walking_across_the_way_never_touches_the_robot_that_reaches_beyond() {
+    let env = test_env!("whole-body-person");
+    let (out, r) = env.sim(&["reach", "--scene", "person"], 300);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "sim reach failed:\n{stderr}");
+    // the second target lies beyond the person's line, the third before it again
+    assert_eq!(f(&r, "task.reached"), 3.0, "{}", r["task"]);
+    let (_, contacts) = clearances(&r);
+    assert!(contacts.is_empty(), "contacts: {contacts:?}");
+    let min = f(&r, "simbridge.obstacles.min_clearance_m");
+    assert!(min > 0.0, "closest approach {min}");
+    // the person came by: within a metre of a link (0.12 to 0.56 m over five seeds)
+    assert!(min < 1.0, "closest approach {min}");
+    assert_eq!(
+        r["simbridge"]["obstacles"]["min_clearance_obstacle"],
+        "person"
+    );
+    assert!(f(&r, "lowlevel.max_velocity_ratio") <= 1.0);
 }
 
 #[test]

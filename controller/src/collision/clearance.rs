@@ -1,5 +1,6 @@
 //! The whole-body clearance cost: every shape of the robot against every obstacle of the
-//! scene (predicted to the step's time) and every pair of its own links that can meet, each
+//! scene (predicted to the step's time, a moving one over the `collision.sweep_s` after it:
+//! at the time it is nearest the shape) and every pair of its own links that can meet, each
 //! pair costing the squared shortfall under its margin plus, in contact, the indicator of
 //! eq. 26.
 
@@ -156,9 +157,10 @@ impl WholeBodyClearance {
         let t = self.scene.lead_s + (step + 1) as f64 * self.dt;
         // nothing to do while every obstacle is beyond its margin of the upright cylinder that
         // holds the whole robot, around its base
+        let sweep = self.cfg.sweep_s;
         let near = self.cfg.obstacles
             && self.scene.obstacles().iter().any(|o| {
-                let c = o.centre_at(t);
+                let c = o.centre_nearest(t, [x.base[0], x.base[1], o.centre[2]], sweep);
                 let (dx, dy) = (c[0] - x.base[0], c[1] - x.base[1]);
                 (dx * dx + dy * dy).sqrt() - self.body.radius - o.horizontal_radius()
                     < self.margin_of(o)
@@ -171,9 +173,10 @@ impl WholeBodyClearance {
             let mut c = 0.0;
             if near {
                 for o in self.scene.obstacles() {
-                    let centre = o.centre_at(t);
                     let margin = self.margin_of(o);
                     for (shape, part) in placed[..n].iter().zip(self.body.parts()) {
+                        // where the obstacle is going, seen from this shape
+                        let centre = o.centre_nearest(t, shape.centre(), sweep);
                         let d = obstacle_distance(shape, part.bound, o, centre, margin);
                         c += self.penalty(d, margin);
                     }
@@ -263,8 +266,23 @@ mod tests {
         assert!(c.cost(&x, 0) > 0.0);
         c.scene = scene_with(wall(-2.0));
         assert_eq!(c.cost(&x, 0), 0.0);
-        // a person walking towards the base at 1 m/s, 0.375 m from it: within the margin
-        // its speed adds (1.1 m)
+        // a person 0.875 m behind the base: walking away, beyond the margin its speed adds
+        // (0.6 m); walking towards it, the way it will sweep in 3 s reaches the base
+        let far = ObstacleState {
+            shape: 3,
+            half_extents: [0.15, 0.15, 0.9],
+            position: [-1.5, 0.0, 0.9],
+            velocity: [-1.0, 0.0, 0.0],
+            ..Default::default()
+        };
+        c.scene = scene_with(far);
+        assert_eq!(c.cost(&x, 0), 0.0);
+        c.scene = scene_with(ObstacleState {
+            velocity: [1.0, 0.0, 0.0],
+            ..far
+        });
+        assert!(c.cost(&x, 0) > 0.0);
+        // 0.375 m from the base, walking towards it: within the margin its speed adds
         let mut person = ObstacleState {
             shape: 3,
             half_extents: [0.15, 0.15, 0.9],
@@ -274,9 +292,10 @@ mod tests {
         };
         c.scene = scene_with(person);
         assert!(c.cost(&x, 0) > 0.0);
-        // without the speed's margin: clear now, within the margin later
+        // without the speed's margin and the sweep: clear now, within the margin later
         let mut no_speed = cfg.collision.clone();
         no_speed.speed_margin_s = 0.0;
+        no_speed.sweep_s = 0.0;
         let mut c = WholeBodyClearance::new(c.body.clone(), &no_speed, 0.01, Vec::new());
         c.scene = scene_with(person);
         assert_eq!(c.cost(&x, 0), 0.0);

@@ -1,7 +1,7 @@
 //! The obstacles as the planner sees them: the newest published poses, each predicted over
 //! the horizon at its published velocity (constant velocity).
 
-use crate::manipulation::geometry::{add, norm, scale, V3};
+use crate::manipulation::geometry::{add, dot, norm, scale, sub, V3};
 use crate::manipulation::OrientedBox;
 use pathwise_shared::config::{ObstacleShapeKind, MAX_OBSTACLES};
 use pathwise_shared::ObstacleStates;
@@ -26,6 +26,20 @@ impl PlannedObstacle {
     #[inline]
     pub fn centre_at(&self, t: f64) -> V3 {
         add(self.centre, scale(self.velocity, t))
+    }
+
+    /// The centre at the time in `[t, t + sweep_s]` when it is nearest point `p`: the
+    /// obstacle taken as everywhere its velocity carries it over the next `sweep_s` seconds
+    /// (what it sweeps is a capsule along its velocity), seen from `p`.
+    #[inline]
+    pub fn centre_nearest(&self, t: f64, p: V3, sweep_s: f64) -> V3 {
+        let c = self.centre_at(t);
+        let vv = dot(self.velocity, self.velocity);
+        if sweep_s <= 0.0 || vv < 1e-12 {
+            return c;
+        }
+        let s = (dot(sub(p, c), self.velocity) / vv).clamp(0.0, sweep_s);
+        add(c, scale(self.velocity, s))
     }
 
     /// The radius of a sphere about its centre that holds it.

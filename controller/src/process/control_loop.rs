@@ -13,6 +13,7 @@ use pathwise_shared::fault_signals::{
     normal_planner, slow_planner, CORRUPT_PLANS, SLOW_PLANNER_FACTOR,
 };
 use pathwise_shared::ipc;
+use pathwise_shared::obstacle_sources::ObstacleSources;
 use pathwise_shared::services::ServiceNames;
 use pathwise_shared::{Header, ObstacleStates, Plan, PlannerStats, RobotState, Task, TaskStatus};
 use std::sync::atomic::Ordering;
@@ -75,11 +76,7 @@ pub fn control_loop<P: Problem>(
     let stats_pub =
         ipc::sole_publisher::<PlannerStats>(&node, &names.planner_stats()).map_err(ipc_err)?;
     let state_sub = ipc::latest_subscriber::<RobotState>(&node, &names.state()).map_err(ipc_err)?;
-    let obstacle_sub =
-        ipc::latest_subscriber::<ObstacleStates>(&node, &names.obstacles()).map_err(ipc_err)?;
-    let mut obstacles = ObstacleStates::default();
-    let mut have_obstacles = false;
-    let mut obstacles_rejected = 0u64;
+    let mut obstacle_sources = ObstacleSources::open(&node, names).map_err(ipc_err)?;
     let mut stale_plans = 0u64;
     let mut stale = false;
     let mut contact_plans = 0u64;
@@ -133,20 +130,14 @@ pub fn control_loop<P: Problem>(
             state = s;
             new_state = true;
         }
-        if let Some(o) = ipc::take_latest(&obstacle_sub) {
-            match o.check() {
-                Ok(()) => {
-                    obstacles = o;
-                    have_obstacles = true;
-                }
-                Err(why) => {
-                    obstacles_rejected += 1;
-                    if obstacles_rejected.is_power_of_two() {
-                        tracing::warn!(
-                            "controller: rejected obstacle states ({why:?}; {obstacles_rejected} so far)"
-                        );
-                    }
-                }
+        if let (_, Some(r)) = obstacle_sources.poll() {
+            if obstacle_sources.rejected.is_power_of_two() {
+                tracing::warn!(
+                    "controller: rejected obstacle states from the {} ({:?}; {} so far)",
+                    r.source,
+                    r.why,
+                    obstacle_sources.rejected
+                );
             }
         }
         let mut end_plans = false;
@@ -206,8 +197,9 @@ pub fn control_loop<P: Problem>(
         let x0 = problem.start_state(&state);
         let t0 = state.header.stamp_ns as f64 * 1e-9;
         let wall0 = monotonic_ns();
-        let now_stale = problem.set_obstacles(have_obstacles.then_some(&obstacles), t0)
-            == ObstacleFreshness::Stale;
+        let obstacles = obstacle_sources.merged();
+        let obstacles_stamp = obstacles.map_or(0, |o| o.header.stamp_ns);
+        let now_stale = problem.set_obstacles(obstacles, t0) == ObstacleFreshness::Stale;
         if now_stale {
             stale_plans += 1;
         }
@@ -215,7 +207,7 @@ pub fn control_loop<P: Problem>(
             if now_stale {
                 tracing::warn!(
                     "controller: obstacle states stale ({:.2} s old): planning around their last prediction with a growing margin",
-                    t0 - obstacles.header.stamp_ns as f64 * 1e-9
+                    t0 - obstacles_stamp as f64 * 1e-9
                 );
             } else {
                 tracing::info!("controller: obstacle states fresh again");
@@ -344,7 +336,7 @@ pub fn control_loop<P: Problem>(
     }
     let mut summary =
         ControllerSummary::from_samples(&times_ms, &stage, &rollouts, mppi.params(), n);
-    summary.obstacles_rejected = obstacles_rejected;
+    summary.obstacles_rejected = obstacle_sources.rejected;
     summary.obstacles_stale_plans = stale_plans;
     summary.plans_in_contact = contact_plans;
     Ok(summary)

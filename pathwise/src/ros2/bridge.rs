@@ -10,12 +10,14 @@
 //! `diagnostic_msgs/DiagnosticArray` on `diagnostics` once a second. Takes
 //! `geometry_msgs/PoseStamped` goals on `goal_pose` (RViz's and Foxglove's goal tools) as reach
 //! tasks; a goal with a frame other than the world or the base, or a non-finite or non-unit
-//! value, is refused and counted in the diagnostics, never planned.
+//! value, is refused and counted in the diagnostics, never planned. With `--obstacles FILE`,
+//! obstacles from ROS 2 pose topics for the planner ([`super::obstacles`]).
 
 use super::messages::{
     DiagnosticArray, DiagnosticStatus, Header, JointState, KeyValue, Path, Point, Pose,
     PoseStamped, Quaternion, TfMessage, Time, Transform, TransformStamped, Vector3,
 };
+use super::obstacles::Ros2Obstacles;
 use crate::scene::RobotFrames;
 use crate::status_cmd::StackObserver;
 use crate::task_client::{TaskClient, TaskView};
@@ -52,6 +54,12 @@ pub struct Ros2Args {
     /// Seconds of the stack's clock a goal may take before the controller fails it.
     #[arg(long, default_value_t = 60.0)]
     pub goal_timeout: f64,
+    /// Obstacles for the planner from ROS 2: a file of `[[obstacle]]` tables (as `sim reach
+    /// --scene FILE` takes them), those with a `mocap_topic` from that
+    /// `geometry_msgs/PoseStamped` topic; published on `<prefix>/external_obstacles` at
+    /// `--rate` and planned with the bridge's.
+    #[arg(long)]
+    pub obstacles: Option<String>,
 }
 
 /// A pose as a ROS transform.
@@ -170,6 +178,11 @@ pub fn run(args: &Ros2Args) -> Result<i32, String> {
     let plan_sub =
         ipc::latest_subscriber::<Plan>(&ipc_node, &names.plan()).map_err(|e| e.to_string())?;
     let mut tasks = TaskClient::open(&ipc_node, &names)?;
+    let mut obstacles = args
+        .obstacles
+        .as_deref()
+        .map(|f| Ros2Obstacles::start(&ipc_node, &names, f))
+        .transpose()?;
 
     let t = |name: &str| format!("{ns}/{name}");
     let (_ctx, mut ros) = node("pathwise")?;
@@ -248,6 +261,9 @@ pub fn run(args: &Ros2Args) -> Result<i32, String> {
             notifier.ready("publishing on ROS 2");
         }
         notifier.watchdog();
+        if let (Some(o), Some(s)) = (obstacles.as_mut(), state) {
+            o.publish(s.header.stamp_ns);
+        }
         if let Some(s) = state.filter(|s| s.header.seq != last_state_seq) {
             last_state_seq = s.header.seq;
             let k = (s.n_dof as usize).min(n);
@@ -349,7 +365,7 @@ pub fn run(args: &Ros2Args) -> Result<i32, String> {
         }
         if last_diag.elapsed() >= Duration::from_secs(1) {
             last_diag = Instant::now();
-            let _ = diag_pub.publish(diagnostics(&observer, &goals, stamp));
+            let _ = diag_pub.publish(diagnostics(&observer, &goals, obstacles.as_ref(), stamp));
             observer.new_window();
         }
     }
@@ -357,7 +373,12 @@ pub fn run(args: &Ros2Args) -> Result<i32, String> {
 }
 
 /// The stack's health as ROS diagnostics: one status per process, the task, the goals.
-fn diagnostics(observer: &StackObserver, goals: &Goals, stamp: Time) -> DiagnosticArray {
+fn diagnostics(
+    observer: &StackObserver,
+    goals: &Goals,
+    obstacles: Option<&Ros2Obstacles>,
+    stamp: Time,
+) -> DiagnosticArray {
     let (v, _) = observer.report(1.0);
     let flatten = |prefix: &str, v: &serde_json::Value, out: &mut Vec<KeyValue>| {
         fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<KeyValue>) {
@@ -441,6 +462,36 @@ fn diagnostics(observer: &StackObserver, goals: &Goals, stamp: Time) -> Diagnost
             },
         ],
     });
+    if let Some(o) = obstacles {
+        let (all, seen) = o.counts();
+        status.push(DiagnosticStatus {
+            level: if seen < all {
+                DiagnosticStatus::WARN
+            } else {
+                DiagnosticStatus::OK
+            },
+            name: "pathwise: ros2 obstacles".into(),
+            message: format!(
+                "{seen} of {all} published ({} messages); a tracked one is left out until its first pose",
+                o.messages()
+            ),
+            hardware_id: String::new(),
+            values: vec![
+                KeyValue {
+                    key: "obstacles".into(),
+                    value: all.to_string(),
+                },
+                KeyValue {
+                    key: "published".into(),
+                    value: seen.to_string(),
+                },
+                KeyValue {
+                    key: "messages".into(),
+                    value: o.messages().to_string(),
+                },
+            ],
+        });
+    }
     DiagnosticArray {
         header: Header {
             stamp,

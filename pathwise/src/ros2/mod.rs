@@ -3,5 +3,6 @@
 
 pub mod bridge;
 pub mod messages;
+pub mod obstacles;
 
 pub use bridge::{goal_to_task, run, Ros2Args};

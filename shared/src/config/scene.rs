@@ -280,6 +280,13 @@ pub struct CollisionConfig {
     /// base slower than the obstacle must start to give way before that. Default 1.0: 1.1 m
     /// from a person walking at 1 m/s.
     pub speed_margin_s: f64,
+    /// A moving obstacle is taken as everywhere its velocity carries it over this many seconds
+    /// past each step of the horizon (what it sweeps, a capsule along its velocity): the way
+    /// ahead of a person is kept clear for as long as a base slower than the person needs to
+    /// get out of it, while the way behind is free as soon as the person has passed (s).
+    /// Default 2.0: a 0.5 m/s base needs 2.4 s to cross the 1.2 m a person and its margins
+    /// take, of which the 1 s horizon sees the first.
+    pub sweep_s: f64,
     /// Clearance under which a pair of the robot's own links costs (m). Default 0.03.
     pub self_margin_m: f64,
     /// Weight of the squared shortfall under the margin (per m^2 and pair). Default 5000:
@@ -304,7 +311,8 @@ impl Default for CollisionConfig {
             obstacles: true,
             self_collision: false,
             margin_m: 0.10,
-            speed_margin_s: 1.0,
+            speed_margin_s: 0.5,
+            sweep_s: 3.0,
             self_margin_m: 0.03,
             clearance_weight: 5000.0,
             contact_weight: 500.0,
@@ -317,6 +325,14 @@ impl Default for CollisionConfig {
 impl CollisionConfig {
     pub(crate) fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         check_range(file, "collision.margin_m", self.margin_m, 0.0, 2.0)?;
+        check_range(
+            file,
+            "collision.speed_margin_s",
+            self.speed_margin_s,
+            0.0,
+            10.0,
+        )?;
+        check_range(file, "collision.sweep_s", self.sweep_s, 0.0, 10.0)?;
         check_range(
             file,
             "collision.self_margin_m",

@@ -108,6 +108,37 @@ impl ObstacleStates {
         }
     }
 
+    /// `self` and `other` (two sources' checked messages) as one: stamped at the older of
+    /// the two stamps, the newer message's obstacles carried back to it along their
+    /// velocities, so that the planner predicts them all from one stamp and a source that
+    /// stops ages the whole scene (its stale margin applies). `other`'s obstacles beyond
+    /// [`MAX_OBSTACLES`] are dropped; returns how many.
+    pub fn merge(&mut self, other: &Self) -> usize {
+        let (a, b) = (self.header.stamp_ns, other.header.stamp_ns);
+        let stamp = a.min(b);
+        let back = |from: i64| (stamp - from) as f64 * 1e-9;
+        if back(a) != 0.0 {
+            let dt = back(a);
+            let n = self.valid().len();
+            for o in &mut self.obstacles[..n] {
+                o.position = [0, 1, 2].map(|c| o.position[c] + o.velocity[c] * dt);
+            }
+        }
+        let dt = back(b);
+        let mut dropped = 0;
+        for o in other.valid() {
+            if self.n as usize >= MAX_OBSTACLES {
+                dropped += 1;
+                continue;
+            }
+            let mut o = *o;
+            o.position = [0, 1, 2].map(|c| o.position[c] + o.velocity[c] * dt);
+            self.push(o);
+        }
+        self.header.stamp_ns = stamp;
+        dropped
+    }
+
     /// Checks every entry: what a receiver must do before it plans with them.
     pub fn check(&self) -> Result<(), ObstacleRejection> {
         if self.n as usize > MAX_OBSTACLES {
@@ -132,6 +163,40 @@ impl ObstacleStates {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn two_sources_merge_at_the_older_stamp() {
+        let person = ObstacleState {
+            shape: 3,
+            half_extents: [0.15, 0.15, 0.9],
+            position: [1.0, 0.0, 0.9],
+            velocity: [0.0, 1.0, 0.0],
+            ..Default::default()
+        };
+        let mut bridge = ObstacleStates::default();
+        bridge.header.stamp_ns = 2_000_000_000;
+        bridge.push(person);
+        let mut outside = ObstacleStates::default();
+        outside.header.stamp_ns = 1_500_000_000;
+        outside.push(ObstacleState {
+            position: [3.0, 0.0, 0.9],
+            velocity: [-1.0, 0.0, 0.0],
+            ..person
+        });
+        assert_eq!(bridge.merge(&outside), 0);
+        assert_eq!(bridge.header.stamp_ns, 1_500_000_000);
+        // the bridge's person carried back 0.5 s along y; the other as it was
+        assert_eq!(bridge.valid().len(), 2);
+        assert!((bridge.valid()[0].position[1] + 0.5).abs() < 1e-12);
+        assert_eq!(bridge.valid()[1].position, [3.0, 0.0, 0.9]);
+        // a full message keeps its own and counts what it dropped
+        let mut full = ObstacleStates::default();
+        for _ in 0..MAX_OBSTACLES {
+            full.push(person);
+        }
+        assert_eq!(full.merge(&outside), 1);
+        assert_eq!(full.valid().len(), MAX_OBSTACLES);
+    }
 
     #[test]
     fn bad_obstacles_are_refused_by_kind() {

@@ -1,0 +1,82 @@
+//! The obstacles around the robot from every source: the bridge's (`<prefix>/obstacles`: the
+//! simulated world, or the robot's configured and tracked obstacles) and those from outside
+//! it (`<prefix>/external_obstacles`: `pathwise ros2 --obstacles`). Each source's newest
+//! checked message is kept and the two are merged at the older stamp
+//! ([`ObstacleStates::merge`]), as the planner plans with them and the viewers draw them.
+//! No allocation.
+
+use crate::ipc::{self, Ipc, IpcError, LatestSubscriber};
+use crate::messages::{ObstacleRejection, ObstacleStates};
+use crate::services::ServiceNames;
+
+/// The sources' names, in the order of [`ObstacleSources`]' subscribers.
+pub const SOURCE_NAMES: [&str; 2] = ["bridge", "external"];
+
+/// A message a source sent that failed its check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RejectedObstacles {
+    /// Which source ([`SOURCE_NAMES`]).
+    pub source: &'static str,
+    /// Why.
+    pub why: ObstacleRejection,
+}
+
+/// Both obstacle services, each one's newest checked message, and the two merged.
+pub struct ObstacleSources {
+    subs: [LatestSubscriber<ObstacleStates>; 2],
+    newest: [Option<ObstacleStates>; 2],
+    merged: ObstacleStates,
+    /// Messages refused by [`ObstacleStates::check`], both sources.
+    pub rejected: u64,
+    /// Obstacles left out of a merge because the message was full.
+    pub dropped: u64,
+}
+
+impl ObstacleSources {
+    /// Subscribes to both services under `names` on `node`.
+    pub fn open(node: &iceoryx2::node::Node<Ipc>, names: &ServiceNames) -> Result<Self, IpcError> {
+        Ok(Self {
+            subs: [
+                ipc::latest_subscriber(node, &names.obstacles())?,
+                ipc::latest_subscriber(node, &names.external_obstacles())?,
+            ],
+            newest: [None, None],
+            merged: ObstacleStates::default(),
+            rejected: 0,
+            dropped: 0,
+        })
+    }
+
+    /// Takes each source's newest message; one that fails its check is refused, counted and
+    /// returned (the last of this poll) while the source's previous message stays. Returns
+    /// also whether a source sent a message it kept.
+    pub fn poll(&mut self) -> (bool, Option<RejectedObstacles>) {
+        let (mut changed, mut rejected) = (false, None);
+        for ((sub, newest), source) in self.subs.iter().zip(&mut self.newest).zip(SOURCE_NAMES) {
+            let Some(m) = ipc::take_latest(sub) else {
+                continue;
+            };
+            match m.check() {
+                Ok(()) => {
+                    *newest = Some(m);
+                    changed = true;
+                }
+                Err(why) => {
+                    self.rejected += 1;
+                    rejected = Some(RejectedObstacles { source, why });
+                }
+            }
+        }
+        (changed, rejected)
+    }
+
+    /// Every source's newest obstacles as one message (none: no source has sent any).
+    pub fn merged(&mut self) -> Option<&ObstacleStates> {
+        let mut sources = self.newest.iter().flatten();
+        self.merged = *sources.next()?;
+        for m in sources {
+            self.dropped += self.merged.merge(m) as u64;
+        }
+        Some(&self.merged)
+    }
+}
