@@ -150,8 +150,7 @@ impl ObstacleFeed {
                     };
                     // carried back along its velocity to the message's stamp
                     let back = (stamp - p.at_ns) as f64 * 1e-9;
-                    let at = [0, 1, 2].map(|c| p.position[c] + p.velocity[c] * back);
-                    out.push(ObstacleState::of(o, i, at, p.yaw, p.velocity));
+                    out.push(ObstacleState::of(o, i, p.position, p.yaw, p.velocity).carried(back));
                 }
             }
         }

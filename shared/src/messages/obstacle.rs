@@ -23,6 +23,14 @@ pub struct ObstacleState {
 }
 
 impl ObstacleState {
+    /// The same obstacle `dt` seconds later (earlier when negative) along its velocity.
+    pub fn carried(self, dt: f64) -> Self {
+        Self {
+            position: [0, 1, 2].map(|c| self.position[c] + self.velocity[c] * dt),
+            ..self
+        }
+    }
+
     /// Obstacle `id` of a scene, configured as `o`, at `position` turned by `yaw` and moving
     /// at `velocity`.
     pub fn of(
@@ -117,23 +125,17 @@ impl ObstacleStates {
         let (a, b) = (self.header.stamp_ns, other.header.stamp_ns);
         let stamp = a.min(b);
         let back = |from: i64| (stamp - from) as f64 * 1e-9;
-        if back(a) != 0.0 {
-            let dt = back(a);
-            let n = self.valid().len();
-            for o in &mut self.obstacles[..n] {
-                o.position = [0, 1, 2].map(|c| o.position[c] + o.velocity[c] * dt);
-            }
+        let n = self.valid().len();
+        for o in &mut self.obstacles[..n] {
+            *o = o.carried(back(a));
         }
-        let dt = back(b);
         let mut dropped = 0;
         for o in other.valid() {
             if self.n as usize >= MAX_OBSTACLES {
                 dropped += 1;
                 continue;
             }
-            let mut o = *o;
-            o.position = [0, 1, 2].map(|c| o.position[c] + o.velocity[c] * dt);
-            self.push(o);
+            self.push(o.carried(back(b)));
         }
         self.header.stamp_ns = stamp;
         dropped
