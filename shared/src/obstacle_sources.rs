@@ -28,7 +28,7 @@ pub struct ObstacleSources {
     merged: ObstacleStates,
     /// Messages refused by [`ObstacleStates::check`], both sources.
     pub rejected: u64,
-    /// Obstacles left out of a merge because the message was full.
+    /// Obstacles left out of a merge because the message was full (per merged message).
     pub dropped: u64,
 }
 
@@ -48,8 +48,9 @@ impl ObstacleSources {
     }
 
     /// Takes each source's newest message; one that fails its check is refused, counted and
-    /// returned (the last of this poll) while the source's previous message stays. Returns
-    /// also whether a source sent a message it kept.
+    /// returned (the last of this poll) while the source's previous message stays. When a
+    /// source sent a message it kept, the sources are merged again ([`Self::merged`]); returns
+    /// also whether that happened.
     pub fn poll(&mut self) -> (bool, Option<RejectedObstacles>) {
         let (mut changed, mut rejected) = (false, None);
         for ((sub, newest), source) in self.subs.iter().zip(&mut self.newest).zip(SOURCE_NAMES) {
@@ -67,16 +68,24 @@ impl ObstacleSources {
                 }
             }
         }
+        if changed {
+            let mut sources = self.newest.iter().flatten();
+            if let Some(first) = sources.next() {
+                self.merged = *first;
+                for m in sources {
+                    self.dropped += self.merged.merge(m) as u64;
+                }
+            }
+        }
         (changed, rejected)
     }
 
-    /// Every source's newest obstacles as one message (none: no source has sent any).
-    pub fn merged(&mut self) -> Option<&ObstacleStates> {
-        let mut sources = self.newest.iter().flatten();
-        self.merged = *sources.next()?;
-        for m in sources {
-            self.dropped += self.merged.merge(m) as u64;
-        }
-        Some(&self.merged)
+    /// Every source's newest obstacles as one message, as the last [`Self::poll`] that took
+    /// one merged them (none: no source has sent any).
+    pub fn merged(&self) -> Option<&ObstacleStates> {
+        self.newest
+            .iter()
+            .any(Option::is_some)
+            .then_some(&self.merged)
     }
 }
