@@ -211,7 +211,7 @@ fn each_phase_weighs_what_the_paper_says() {
     cost.phase = Phase::Manipulate;
     let far = cost.stage(&at_handle, &[], 0);
     let mut nearer = at_handle;
-    nearer.object_q = 1.0;
+    nearer.set_object(&m.object, 1.0, 0.0);
     nearer.robot.ee = m
         .object
         .motion(1.0)

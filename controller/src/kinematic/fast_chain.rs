@@ -61,6 +61,17 @@ impl Frame {
         ]
     }
 
+    /// The vector `v` turned by this frame's rotation (no translation).
+    #[inline]
+    pub fn rotate(&self, v: &[f64; 3]) -> [f64; 3] {
+        let a = &self.r;
+        [
+            a[0] * v[0] + a[1] * v[1] + a[2] * v[2],
+            a[3] * v[0] + a[4] * v[1] + a[5] * v[2],
+            a[6] * v[0] + a[7] * v[1] + a[8] * v[2],
+        ]
+    }
+
     /// The rotation by the angle with sine `s` and cosine `c` about the unit axis `a`
     /// (Rodrigues), no translation.
     #[inline]
@@ -281,6 +292,20 @@ impl FastChain {
 /// `t` moved through one element: its origin, then its joint's motion.
 #[inline(always)]
 fn advance(t: &mut Frame, origin: &Origin, motion: Motion, q: &[f64], sc: &[(f64, f64)]) {
+    if let (Origin::Permuted(perm, p), Motion::RevoluteZ(i)) = (origin, motion) {
+        // the Panda's every joint: the twist's column shuffle and the rotation in one pass,
+        // the same products as the two steps below without the frame between them
+        let (s, c) = sc[i];
+        let col = |(k, sign): (usize, f64)| [sign * t.r[k], sign * t.r[3 + k], sign * t.r[6 + k]];
+        let (x, y, z) = (col(perm[0]), col(perm[1]), col(perm[2]));
+        t.p = t.apply(p);
+        for row in 0..3 {
+            t.r[row * 3] = x[row] * c + y[row] * s;
+            t.r[row * 3 + 1] = -x[row] * s + y[row] * c;
+            t.r[row * 3 + 2] = z[row];
+        }
+        return;
+    }
     *t = origin.apply_to(t);
     match motion {
         Motion::Fixed => {}

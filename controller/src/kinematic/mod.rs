@@ -5,5 +5,5 @@ mod fast_chain;
 mod model;
 
 pub use fast_chain::{FastChain, Frame};
-pub(crate) use model::{draw_within, uniform_samples};
+pub(crate) use model::{draw_within, sin_cos_after, uniform_samples};
 pub use model::{KinematicManipulator, KinematicState, MAX_ARM_DOF};

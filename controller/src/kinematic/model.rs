@@ -23,9 +23,10 @@ pub struct KinematicState {
 }
 
 /// (sin, cos) of `a + d` from those of `a` and a small `d` (|d| <= 0.1 rad: the series is
-/// exact to 1e-12 there), without calling `sin_cos`.
+/// exact to 1e-12 there), without calling `sin_cos`; the series' factorials as products with
+/// their reciprocals (a division costs several multiplications' time).
 #[inline]
-fn rotate(sc: (f64, f64), d: f64) -> (f64, f64) {
+pub(crate) fn sin_cos_after(sc: (f64, f64), d: f64) -> (f64, f64) {
     if d.abs() > 0.1 {
         // a large step (not a rollout step): no shortcut
         let (s, c) = sc;
@@ -33,8 +34,8 @@ fn rotate(sc: (f64, f64), d: f64) -> (f64, f64) {
         return (s * cd + c * sd, c * cd - s * sd);
     }
     let d2 = d * d;
-    let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
-    let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0));
+    let sd = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
+    let cd = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0)));
     let (s, c) = sc;
     (s * cd + c * sd, c * cd - s * sd)
 }
@@ -171,12 +172,12 @@ impl Dynamics for KinematicManipulator {
             BaseKind::Fixed => 0.0,
         };
         s.base[2] += w * dt;
-        s.sin_cos[MAX_ARM_DOF] = rotate(s.sin_cos[MAX_ARM_DOF], w * dt);
+        s.sin_cos[MAX_ARM_DOF] = sin_cos_after(s.sin_cos[MAX_ARM_DOF], w * dt);
         let b = self.base_inputs();
         for i in 0..self.n {
             let d = u[b + i] * dt;
             s.q[i] += d;
-            s.sin_cos[i] = rotate(s.sin_cos[i], d);
+            s.sin_cos[i] = sin_cos_after(s.sin_cos[i], d);
         }
         self.update_frames(s);
     }

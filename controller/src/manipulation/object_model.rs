@@ -2,8 +2,9 @@
 //! viscous damping, a spring and gravity, its handle as a capsule and its panel as a box, and
 //! the grasp frames that move with it.
 
-use super::geometry::{add, cross, dot, scale, sub, Capsule, OrientedBox, V3};
-use crate::kinematic::Frame;
+use super::geometry::{add, cross, dot, scale, sub, Capsule, V3};
+use super::oriented_box::OrientedBox;
+use crate::kinematic::{sin_cos_after, Frame};
 use pathwise_shared::config::{ObjectConfig, ObjectKind};
 
 /// Gravity (m/s^2), along -z.
@@ -44,6 +45,17 @@ pub struct ObjectModel {
     pub target: f64,
     /// Success tolerance.
     pub tolerance: f64,
+}
+
+/// The object's moving part at one configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectPose {
+    /// Configuration (rad or m).
+    pub q: f64,
+    /// Sine and cosine of a revolute joint's `q` ((0, 1) for a prismatic one).
+    pub sin_cos: (f64, f64),
+    /// World point at zero -> world point at `q` ([`ObjectModel::motion`]).
+    pub motion: Frame,
 }
 
 fn unit(v: V3) -> V3 {
@@ -114,13 +126,39 @@ impl ObjectModel {
     /// point at `q`.
     #[inline]
     pub fn motion(&self, q: f64) -> Frame {
-        match self.kind {
+        self.pose(q).motion
+    }
+
+    /// The moving part at configuration `q`.
+    #[inline]
+    pub fn pose(&self, q: f64) -> ObjectPose {
+        let sin_cos = match self.kind {
+            ObjectKind::Prismatic => (0.0, 1.0),
+            ObjectKind::Revolute => q.sin_cos(),
+        };
+        self.pose_with(q, sin_cos)
+    }
+
+    /// The moving part at configuration `q`, near the pose `from`: a revolute joint's sine
+    /// and cosine follow from `from`'s by the angle between them (a series for the small
+    /// steps of a rollout, no `sin_cos` call; exact to 1e-12 per step).
+    #[inline]
+    pub fn pose_near(&self, from: &ObjectPose, q: f64) -> ObjectPose {
+        let sin_cos = match self.kind {
+            ObjectKind::Prismatic => (0.0, 1.0),
+            ObjectKind::Revolute => sin_cos_after(from.sin_cos, q - from.q),
+        };
+        self.pose_with(q, sin_cos)
+    }
+
+    #[inline]
+    fn pose_with(&self, q: f64, (s, c): (f64, f64)) -> ObjectPose {
+        let motion = match self.kind {
             ObjectKind::Prismatic => Frame {
                 r: IDENTITY_AXES,
                 p: scale(self.axis, q),
             },
             ObjectKind::Revolute => {
-                let (s, c) = q.sin_cos();
                 let r = Frame::axis_angle(self.axis, s, c).r;
                 // p -> o + R (p - o)
                 let ro = Frame { r, p: [0.0; 3] }.apply(&self.origin);
@@ -129,6 +167,11 @@ impl ObjectModel {
                     p: sub(self.origin, ro),
                 }
             }
+        };
+        ObjectPose {
+            q,
+            sin_cos: (s, c),
+            motion,
         }
     }
 
@@ -155,8 +198,14 @@ impl ObjectModel {
     /// then the limits. Returns the new (q, qdot).
     #[inline]
     pub fn free_step(&self, q: f64, qd: f64, dt: f64) -> (f64, f64) {
-        let m = self.motion(q);
-        let f = self.passive_force(q, &m);
+        self.free_step_from(&self.pose(q), qd, dt)
+    }
+
+    /// [`Self::free_step`] from the pose at the current configuration.
+    #[inline]
+    pub fn free_step_from(&self, at: &ObjectPose, qd: f64, dt: f64) -> (f64, f64) {
+        let (q, m) = (at.q, &at.motion);
+        let f = self.passive_force(q, m);
         let qd = (qd + dt * f / self.inertia) / (1.0 + dt * self.damping / self.inertia);
         self.clamp(q + qd * dt, qd)
     }

@@ -74,7 +74,11 @@ fn pose(f: &Frame) -> Pose {
     let m = nalgebra::Matrix3::new(
         f.r[0], f.r[1], f.r[2], f.r[3], f.r[4], f.r[5], f.r[6], f.r[7], f.r[8],
     );
-    let q = nalgebra::UnitQuaternion::from_matrix(&m);
+    // the frame's rotation is orthonormal: the direct conversion, not `from_matrix`'s
+    // iterative fit to the nearest rotation (a tenth of the model's time in a profile)
+    let q = nalgebra::UnitQuaternion::from_rotation_matrix(
+        &nalgebra::Rotation3::from_matrix_unchecked(m),
+    );
     Pose::from_parts(
         Vector::new(f.p[0] as f32, f.p[1] as f32, f.p[2] as f32),
         Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize(),
@@ -212,8 +216,7 @@ impl Dynamics for RapierManipulation {
         }
         let at_limit =
             q <= self.reduced.object.limits[0] + 1e-3 || q >= self.reduced.object.limits[1] - 1e-3;
-        s.object_q = q;
-        s.object_qd = qd;
+        s.set_object(&self.reduced.object, q, qd);
         s.contact_depth = deepest;
         s.blocked = if at_limit {
             deepest.max(0.0)

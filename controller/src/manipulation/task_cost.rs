@@ -121,18 +121,25 @@ impl ManipulationCost {
     /// The frame the tip tracks in the current phase, with the object at `q`.
     #[inline]
     pub fn tracked_frame(&self, q: f64) -> Frame {
+        self.tracked_frame_moved(&self.object.motion(q))
+    }
+
+    /// The frame the tip tracks in the current phase, the object moved by `m`
+    /// ([`ObjectModel::motion`]).
+    #[inline]
+    fn tracked_frame_moved(&self, m: &Frame) -> Frame {
         if let Some(g) = self.goal {
             return g;
         }
         match self.phase {
-            Phase::Approach => self.object.pre_grasp_at(q),
-            Phase::Insert | Phase::Manipulate => self.object.grasp_at(q),
+            Phase::Approach => m.mul(&self.object.pre_grasp),
+            Phase::Insert | Phase::Manipulate => m.mul(&self.object.grasp),
         }
     }
 
-    /// The tracking term of the current phase (eq. 25).
+    /// The tracking term of the current phase (eq. 25) for the frame `target`.
     #[inline]
-    pub fn tracking(&self, q: f64) -> Se3Tracking {
+    fn tracking_of(&self, target: Frame) -> Se3Tracking {
         let (w_lin, w_ang) = match self.phase {
             _ if self.goal.is_some() => (self.cfg.reach_w_lin, self.cfg.reach_w_ang),
             Phase::Approach | Phase::Insert => (self.cfg.reach_w_lin, self.cfg.reach_w_ang),
@@ -140,7 +147,7 @@ impl ManipulationCost {
             Phase::Manipulate => (self.cfg.manip_w_lin, self.cfg.manip_w_ang),
         };
         Se3Tracking {
-            target: self.tracked_frame(q),
+            target,
             w_lin,
             w_ang,
         }
@@ -165,7 +172,13 @@ impl ManipulationCost {
     /// tip is nearer to.
     #[inline]
     pub fn tracking_cost(&self, q: f64, tip: &Frame) -> f64 {
-        let t = self.tracking(q);
+        self.tracking_cost_of(self.tracked_frame(q), tip)
+    }
+
+    /// [`Self::tracking_cost`] of the tracked frame `target`.
+    #[inline]
+    fn tracking_cost_of(&self, target: Frame, tip: &Frame) -> f64 {
+        let t = self.tracking_of(target);
         if self.goal.is_some() {
             // a goal's orientation is the operator's, not a hook's that may point either way
             return t.cost(tip);
@@ -249,7 +262,8 @@ impl Cost<ManipulationState> for ManipulationCost {
             None => 0.0,
         };
         let reach = reach_of(&r.mount, &r.ee);
-        let mut c = self.tracking_cost(x.object_q, &r.ee)
+        let m = &x.object_motion;
+        let mut c = self.tracking_cost_of(self.tracked_frame_moved(m), &r.ee)
             + self
                 .joint_limits
                 .cost(&r.q[..n], &self.lower[..n], &self.upper[..n])
@@ -287,7 +301,7 @@ impl Cost<ManipulationState> for ManipulationCost {
             // beyond the free withdrawal)
             Phase::Manipulate => {
                 if self.cfg.manip_withdrawal_weight > 0.0 {
-                    let g = self.object.grasp_at(x.object_q);
+                    let g = m.mul(&self.object.grasp);
                     let out = -(0..3)
                         .map(|i| (r.ee.p[i] - g.p[i]) * g.r[i * 3 + 2])
                         .sum::<f64>()

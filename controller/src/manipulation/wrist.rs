@@ -24,6 +24,14 @@ pub struct WristGeometry {
     tip_to_joint: Frame,
     /// The last joint's origin in the link before it, inverted.
     origin_inv: Frame,
+    /// `before` in the last joint's frame before its rotation.
+    before_in_joint: [Capsule; MAX_HAND_CAPSULES],
+    /// The ends of `before` in the tip frame as functions of the last joint's angle q:
+    /// cos(q) A + sin(q) B + C, as [A, B, C] per end.
+    before_in_tip: [[[[f64; 3]; 3]; 2]; MAX_HAND_CAPSULES],
+    /// Radius of a sphere about the tip holding every capsule at any angle of the last
+    /// joint (m).
+    reach: f64,
 }
 
 impl WristGeometry {
@@ -59,6 +67,9 @@ impl WristGeometry {
             n_before: 0,
             tip_to_joint: Frame::IDENTITY,
             origin_inv: Frame::from_isometry(&e.origin.inverse()),
+            before_in_joint: [empty; MAX_HAND_CAPSULES],
+            before_in_tip: [[[[0.0; 3]; 3]; 2]; MAX_HAND_CAPSULES],
+            reach: 0.0,
         };
         // joint frame (after rotation) -> tip
         let mut joint_to_tip = nalgebra::Isometry3::identity();
@@ -108,34 +119,80 @@ impl WristGeometry {
                 }
             }
         }
+        for i in 0..w.n_before {
+            let c = &w.before[i];
+            w.before_in_joint[i] = Capsule {
+                a: w.origin_inv.apply(&c.a),
+                b: w.origin_inv.apply(&c.b),
+                radius: c.radius,
+            };
+        }
+        for i in 0..w.n_before {
+            let c = w.before_in_joint[i];
+            w.before_in_tip[i] = [c.a, c.b].map(|y| w.end_in_tip(y));
+        }
+        w.reach = w.bounding_reach();
         (w.n_rigid + w.n_before > 0).then_some(w)
     }
 
-    /// Calls `f` with every wrist capsule placed for tip frame `tip` and last joint angle `q`.
+    /// The point `y` of the last joint's frame before its rotation, in the tip frame at
+    /// joint angle q: tip_to_joint Rz(-q) y = cos(q) A + sin(q) B + C, with
+    /// Rz(-q) y = cos(q) (y0, y1, 0) + sin(q) (y1, -y0, 0) + (0, 0, y2).
+    fn end_in_tip(&self, y: [f64; 3]) -> [[f64; 3]; 3] {
+        let t = &self.tip_to_joint;
+        let c = t.rotate(&[0.0, 0.0, y[2]]);
+        [
+            t.rotate(&[y[0], y[1], 0.0]),
+            t.rotate(&[y[1], -y[0], 0.0]),
+            [c[0] + t.p[0], c[1] + t.p[1], c[2] + t.p[2]],
+        ]
+    }
+
+    /// Radius of a sphere about the tip holding every capsule at any angle of the last
+    /// joint (m): a broad phase for what the wrist can touch.
+    pub fn reach(&self) -> f64 {
+        self.reach
+    }
+
+    /// The rigid capsules' farthest points from the tip; a point of the link before the
+    /// joint stays at its distance from the joint's axis origin as the joint turns, so it is
+    /// at most that plus the joint's distance from the tip.
+    fn bounding_reach(&self) -> f64 {
+        let len = |p: [f64; 3]| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        let rigid = self.rigid[..self.n_rigid]
+            .iter()
+            .map(|c| len(c.a).max(len(c.b)) + c.radius);
+        let joint = len(self.tip_to_joint.p);
+        let before = self.before_in_joint[..self.n_before]
+            .iter()
+            .map(|c| joint + len(c.a).max(len(c.b)) + c.radius);
+        rigid.chain(before).fold(0.0, f64::max)
+    }
+
+    /// Calls `f` with every wrist capsule placed for tip frame `tip` and the last joint's
+    /// angle with sine and cosine `(s, c)`.
     #[inline]
-    pub fn placed(&self, tip: &Frame, q: f64, mut f: impl FnMut(Capsule)) {
-        let place = |t: &Frame, c: &Capsule| Capsule {
-            a: t.apply(&c.a),
-            b: t.apply(&c.b),
-            radius: c.radius,
-        };
-        for c in &self.rigid[..self.n_rigid] {
-            f(place(tip, c));
+    pub fn placed(&self, tip: &Frame, (s, c): (f64, f64), mut f: impl FnMut(Capsule)) {
+        for k in &self.rigid[..self.n_rigid] {
+            f(Capsule {
+                a: tip.apply(&k.a),
+                b: tip.apply(&k.b),
+                radius: k.radius,
+            });
         }
-        if self.n_before > 0 {
-            // joint frame before its rotation: undo Rz(q), then the joint's origin
-            let (s, c) = q.sin_cos();
-            let unrot = Frame {
-                r: [c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0],
-                p: [0.0; 3],
-            };
-            let link = tip
-                .mul(&self.tip_to_joint)
-                .mul(&unrot)
-                .mul(&self.origin_inv);
-            for c in &self.before[..self.n_before] {
-                f(place(&link, c));
-            }
+        let at = |[a, b, k]: [[f64; 3]; 3]| {
+            tip.apply(&[
+                c * a[0] + s * b[0] + k[0],
+                c * a[1] + s * b[1] + k[1],
+                c * a[2] + s * b[2] + k[2],
+            ])
+        };
+        for (i, [a, b]) in self.before_in_tip[..self.n_before].iter().enumerate() {
+            f(Capsule {
+                a: at(*a),
+                b: at(*b),
+                radius: self.before_in_joint[i].radius,
+            });
         }
     }
 }
@@ -163,13 +220,31 @@ mod tests {
         let link6 = Frame::from_isometry(&l6.forward_kinematics(&q[..6]));
         let want = link6.apply(&w.before[0].a);
         let mut got = Vec::new();
-        w.placed(&tip, q[6], |c| got.push(c));
+        w.placed(&tip, q[6].sin_cos(), |c| got.push(c));
         for i in 0..3 {
             assert!(
                 (got[1].a[i] - want[i]).abs() < 1e-9,
                 "{:?} vs {want:?}",
                 got[1].a
             );
+        }
+        // every capsule within its reach of the tip, at any angle of the last joint
+        for k in 0..16 {
+            let a = k as f64 * 0.4 - 3.0;
+            w.placed(&tip, a.sin_cos(), |c| {
+                for p in [c.a, c.b] {
+                    let d = (0..3)
+                        .map(|i| (p[i] - tip.p[i]).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    assert!(
+                        d + c.radius <= w.reach() + 1e-12,
+                        "{d} + {} > {}",
+                        c.radius,
+                        w.reach()
+                    );
+                }
+            });
         }
     }
 }

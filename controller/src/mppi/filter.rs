@@ -79,15 +79,17 @@ impl SavitzkyGolay {
     ) {
         for i in 0..self.len {
             let (first, c) = &self.coeffs[i];
+            let first = *first;
+            // the window's taps before knot 0 (in the history), then those on the sequence:
+            // two plain loops instead of a branch per tap, summed in the same order
+            let in_history = ((-first).max(0) as usize).min(c.len());
             let mut acc = 0.0;
-            for (k, w) in c.iter().enumerate() {
-                let j = first + k as isize;
-                let y = if j < 0 {
-                    history((-j) as usize)
-                } else {
-                    seq(j as usize)
-                };
-                acc += w * y;
+            for (k, w) in c[..in_history].iter().enumerate() {
+                acc += w * history((-(first + k as isize)) as usize);
+            }
+            let start = (first + in_history as isize) as usize;
+            for (k, w) in c[in_history..].iter().enumerate() {
+                acc += w * seq(start + k);
             }
             out(i, acc);
         }

@@ -51,8 +51,16 @@ struct Worker<D: Dynamics> {
     x: Option<D::State>,
 }
 
-/// Rollouts per parallel task.
+/// Most rollouts per parallel task.
 const ROLLOUT_CHUNK: usize = 4;
+
+/// Rollouts per parallel task for `k` rollouts on `threads` threads: up to
+/// [`ROLLOUT_CHUNK`], and small enough for four tasks per thread, so that a few rollouts
+/// spread evenly (20 in chunks of 4 on two threads left one thread 12 of them, in chunks of
+/// 2 each thread runs 10).
+fn rollout_chunk(k: usize, threads: usize) -> usize {
+    (k / (4 * threads.max(1))).clamp(1, ROLLOUT_CHUNK)
+}
 
 /// One worker slot per pool thread, each touched only by its own thread.
 struct PerThread<D: Dynamics>(Vec<std::cell::UnsafeCell<Worker<D>>>);
@@ -323,20 +331,21 @@ impl<D: Dynamics> Mppi<D> {
             let (std, lo, hi) = (&self.std, &self.p.input_min, &self.p.input_max);
             let (seed, dt) = (self.p.seed, self.p.dt);
             let workers = &self.workers;
+            let chunk = rollout_chunk(k, self.p.threads);
             let v = &mut self.v[..k * len];
             let costs = &mut self.costs[..k];
             // small chunks, stolen dynamically: cached and noise-free rollouts cost less than
             // sampled ones, so a static split would leave one thread idle
             let mut body = || {
-                v.par_chunks_mut(ROLLOUT_CHUNK * len)
-                    .zip(costs.par_chunks_mut(ROLLOUT_CHUNK))
+                v.par_chunks_mut(chunk * len)
+                    .zip(costs.par_chunks_mut(chunk))
                     .enumerate()
                     .for_each(|(c, (v, costs))| {
                         // SAFETY: the slot of the current pool thread; this body makes no
                         // nested rayon call, so no other task runs on this thread meanwhile.
                         let w = unsafe { workers.get(rayon::current_thread_index().unwrap_or(0)) };
                         for (kk, j) in costs.iter_mut().enumerate() {
-                            let r = c * ROLLOUT_CHUNK + kk;
+                            let r = c * chunk + kk;
                             let vr = &mut v[kk * len..(kk + 1) * len];
                             // 0: noise-free; 1..=cached: the best of last time; then sampled
                             if r == 0 {
@@ -594,6 +603,14 @@ impl RolloutBudget {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_few_rollouts_spread_over_every_thread_in_small_chunks() {
+        assert_eq!(rollout_chunk(20, 2), 2);
+        assert_eq!(rollout_chunk(200, 2), ROLLOUT_CHUNK);
+        assert_eq!(rollout_chunk(3, 2), 1);
+        assert_eq!(rollout_chunk(20, 0), ROLLOUT_CHUNK);
+    }
 
     fn budget(ms: f64, min: usize, max: usize) -> RolloutBudget {
         RolloutBudget::new(&MppiParams {
