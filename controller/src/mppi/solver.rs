@@ -56,7 +56,7 @@ const ROLLOUT_CHUNK: usize = 4;
 
 /// Rollouts per parallel task for `k` rollouts on `threads` threads: up to
 /// [`ROLLOUT_CHUNK`], and small enough for four tasks per thread, so that a few rollouts
-/// spread evenly (20 in chunks of 4 on two threads left one thread 12 of them, in chunks of
+/// spread evenly (20 in chunks of 4 on two threads give one thread 12 of them; in chunks of
 /// 2 each thread runs 10).
 fn rollout_chunk(k: usize, threads: usize) -> usize {
     (k / (4 * threads.max(1))).clamp(1, ROLLOUT_CHUNK)
