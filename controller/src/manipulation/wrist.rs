@@ -22,10 +22,6 @@ pub struct WristGeometry {
     pub n_before: usize,
     /// Tip frame -> the last joint's frame (after its rotation).
     tip_to_joint: Frame,
-    /// The last joint's origin in the link before it, inverted.
-    origin_inv: Frame,
-    /// `before` in the last joint's frame before its rotation.
-    before_in_joint: [Capsule; MAX_HAND_CAPSULES],
     /// The ends of `before` in the tip frame as functions of the last joint's angle q:
     /// cos(q) A + sin(q) B + C, as [A, B, C] per end.
     before_in_tip: [[[[f64; 3]; 3]; 2]; MAX_HAND_CAPSULES],
@@ -66,8 +62,6 @@ impl WristGeometry {
             before: [empty; MAX_HAND_CAPSULES],
             n_before: 0,
             tip_to_joint: Frame::IDENTITY,
-            origin_inv: Frame::from_isometry(&e.origin.inverse()),
-            before_in_joint: [empty; MAX_HAND_CAPSULES],
             before_in_tip: [[[[0.0; 3]; 3]; 2]; MAX_HAND_CAPSULES],
             reach: 0.0,
         };
@@ -119,19 +113,25 @@ impl WristGeometry {
                 }
             }
         }
+        // the reach: the rigid capsules' farthest points from the tip; a point of the link
+        // before the joint stays at its distance from the joint's origin as the joint turns,
+        // so it is at most that plus the joint's distance from the tip
+        let len = |p: [f64; 3]| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        w.reach = w.rigid[..w.n_rigid]
+            .iter()
+            .map(|c| len(c.a).max(len(c.b)) + c.radius)
+            .fold(0.0, f64::max);
+        let origin_inv = Frame::from_isometry(&e.origin.inverse());
+        let joint = len(w.tip_to_joint.p);
         for i in 0..w.n_before {
-            let c = &w.before[i];
-            w.before_in_joint[i] = Capsule {
-                a: w.origin_inv.apply(&c.a),
-                b: w.origin_inv.apply(&c.b),
-                radius: c.radius,
-            };
+            let c = w.before[i];
+            // the ends in the last joint's frame before its rotation
+            let ends = [origin_inv.apply(&c.a), origin_inv.apply(&c.b)];
+            w.before_in_tip[i] = ends.map(|y| w.end_in_tip(y));
+            w.reach = w
+                .reach
+                .max(joint + len(ends[0]).max(len(ends[1])) + c.radius);
         }
-        for i in 0..w.n_before {
-            let c = w.before_in_joint[i];
-            w.before_in_tip[i] = [c.a, c.b].map(|y| w.end_in_tip(y));
-        }
-        w.reach = w.bounding_reach();
         (w.n_rigid + w.n_before > 0).then_some(w)
     }
 
@@ -152,21 +152,6 @@ impl WristGeometry {
     /// joint (m): a broad phase for what the wrist can touch.
     pub fn reach(&self) -> f64 {
         self.reach
-    }
-
-    /// The rigid capsules' farthest points from the tip; a point of the link before the
-    /// joint stays at its distance from the joint's axis origin as the joint turns, so it is
-    /// at most that plus the joint's distance from the tip.
-    fn bounding_reach(&self) -> f64 {
-        let len = |p: [f64; 3]| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        let rigid = self.rigid[..self.n_rigid]
-            .iter()
-            .map(|c| len(c.a).max(len(c.b)) + c.radius);
-        let joint = len(self.tip_to_joint.p);
-        let before = self.before_in_joint[..self.n_before]
-            .iter()
-            .map(|c| joint + len(c.a).max(len(c.b)) + c.radius);
-        rigid.chain(before).fold(0.0, f64::max)
     }
 
     /// Calls `f` with every wrist capsule placed for tip frame `tip` and the last joint's
@@ -191,7 +176,7 @@ impl WristGeometry {
             f(Capsule {
                 a: at(*a),
                 b: at(*b),
-                radius: self.before_in_joint[i].radius,
+                radius: self.before[i].radius,
             });
         }
     }
