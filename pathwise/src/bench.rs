@@ -387,7 +387,8 @@ pub fn manipulation_problem(object: &str) -> Result<ManipulationBenchProblem, St
 }
 
 fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
-    use pathwise_controller::manipulation::RapierManipulation;
+    use pathwise_controller::manipulation::{RapierManipulation, RapierStageTimes};
+    use pathwise_controller::mppi::Mppi;
     let err = |e: &dyn std::fmt::Display| e.to_string();
     let kinematic = a.model == "kinematic";
     if !["kinematic", "reduced", "rapier"].contains(&a.model.as_str()) {
@@ -401,13 +402,13 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
     if (scene.is_some() || a.self_collision) && !kinematic {
         return Err("--scene and --self-collision: the kinematic model only".into());
     }
-    let (times, stages) = if kinematic {
+    let (times, stages, engine) = if kinematic {
         let p = reach_problem_with(scene.as_ref(), a.self_collision)?;
         let mut params = p.cfg.planner.clone();
         params.rollouts = a.rollouts;
         params.threads = a.threads;
         params.horizon_s = a.horizon_steps as f64 * params.dt;
-        time_iterations(params, p.model, p.x0, p.cost, a.seconds)?
+        time_iterations(params, p.model, p.x0, p.cost, a.seconds, |_| None)?
     } else {
         let p = manipulation_problem(&a.object)?;
         let mut params = p.cfg.planner.clone();
@@ -417,10 +418,18 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
         extra = json!({"object": a.object, "object_q": p.object_q,
                        "start_contact_depth_m": p.start_contact_depth_m});
         if a.model == "reduced" {
-            time_iterations(params, p.reduced, p.x0, p.cost, a.seconds)?
+            time_iterations(params, p.reduced, p.x0, p.cost, a.seconds, |_| None)?
         } else {
             let rapier = RapierManipulation::new(&p.reduced, &p.cfg).map_err(|e| err(&e))?;
-            time_iterations(params, rapier, p.x0, p.cost, a.seconds)?
+            // rapier's own stages, summed over the workers' world steps of each iteration
+            let engine = |m: &mut Mppi<RapierManipulation>| {
+                let mut t = RapierStageTimes::default();
+                for model in m.models_mut() {
+                    t.merge(&model.take_stage_times());
+                }
+                Some(t)
+            };
+            time_iterations(params, rapier, p.x0, p.cost, a.seconds, engine)?
         }
     };
     let stage_median = |i: usize| {
@@ -450,24 +459,54 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
     if let (Some(o), Some(e)) = (out.as_object_mut(), extra.as_object()) {
         o.extend(e.clone());
     }
+    if let Some(o) = out.as_object_mut() {
+        if let Some(e) = engine_stages(&engine) {
+            o.insert("rapier_stages".into(), e);
+        }
+    }
     println!("{out}");
     Ok(0)
 }
 
-/// Full planner iterations of `model` from `x0` under `cost` for `seconds` (after 20 warm-up
-/// iterations), inside the solver's pool: per-iteration wall times (ms) and stage times (us).
-type Timings = (Vec<f64>, Vec<[f64; 5]>);
+/// rapier's stage times of each timed iteration, summed over its workers' world steps, as
+/// `{"steps_per_iteration": n, "us_per_iteration_median": {stage: us}}` (CPU time summed over
+/// the threads); `None` for the other models. Without the `rapier-profiler` feature rapier
+/// does not time its stages, and this says how to build it.
+fn engine_stages(
+    engine: &[pathwise_controller::manipulation::RapierStageTimes],
+) -> Option<serde_json::Value> {
+    use pathwise_controller::manipulation::RAPIER_STAGES;
+    let first = engine.first()?;
+    if !first.timed() {
+        return Some(json!("not timed: build with --features rapier-profiler"));
+    }
+    let mut medians = serde_json::Map::new();
+    for (i, name) in RAPIER_STAGES.iter().enumerate() {
+        let mut v: Vec<f64> = engine.iter().map(|t| t.us[i]).collect();
+        v.sort_by(f64::total_cmp);
+        medians.insert((*name).into(), json!(v[v.len() / 2]));
+    }
+    Some(json!({"steps_per_iteration": first.steps, "us_per_iteration_median": medians}))
+}
 
-fn time_iterations<D, C>(
+/// Full planner iterations of `model` from `x0` under `cost` for `seconds` (after 20 warm-up
+/// iterations), inside the solver's pool: per-iteration wall times (ms), stage times (us), and
+/// what `engine` reads from the workers' models after each iteration (the rapier model's own
+/// stage times).
+type Timings<E> = (Vec<f64>, Vec<[f64; 5]>, Vec<E>);
+
+fn time_iterations<D, C, E>(
     params: pathwise_controller::mppi::MppiParams,
     model: D,
     x0: D::State,
     cost: C,
     seconds: f64,
-) -> Result<Timings, String>
+    mut engine: impl FnMut(&mut pathwise_controller::mppi::Mppi<D>) -> Option<E> + Send,
+) -> Result<Timings<E>, String>
 where
     D: pathwise_controller::model::Dynamics + Clone + 'static,
     C: pathwise_controller::model::Cost<D::State> + Send,
+    E: Send,
 {
     use pathwise_controller::mppi::Mppi;
     params
@@ -480,8 +519,10 @@ where
             m.iterate(&x0, t, &cost);
             t += 0.01;
         }
+        engine(m);
         let mut times = Vec::with_capacity(100_000);
         let mut stages = Vec::with_capacity(100_000);
+        let mut engines = Vec::new();
         let start = std::time::Instant::now();
         while start.elapsed().as_secs_f64() < seconds && times.len() < times.capacity() {
             let i0 = std::time::Instant::now();
@@ -495,8 +536,9 @@ where
                 s.update_us,
                 s.filter_us,
             ]);
+            engines.extend(engine(m));
             t += 0.01;
         }
-        (times, stages)
+        (times, stages, engines)
     }))
 }

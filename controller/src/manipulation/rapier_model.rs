@@ -4,10 +4,19 @@
 //! only the object's joint and the contact (DESIGN.md sec. 6: about 5 us per step instead of
 //! 87 for the full multibody robot). Each rollout starts from a fresh copy of a world set to
 //! the iteration's start state, with a fresh pipeline (no state leaks between rollouts, so
-//! plans do not depend on the thread count). Cloning a world allocates: unlike the reduced
-//! model, this one is not allocation-free.
+//! plans do not depend on the thread count; `tests/rapier_plans.rs`).
+//!
+//! Unlike the reduced model, this one is not allocation-free, and a world kept per worker would not
+//! make it so: rapier allocates inside its own step (a counting allocator), 17.7 times a step over
+//! the 66 steps of a pull on the door's bar, and 8 times a step in a world kept for 335 steps with
+//! the hand away from the object; the copy of the start world adds about 90 a rollout. Nor would it
+//! buy speed: in the same pull (callgrind) a step costs about 66 000 instructions, 61 000 of them
+//! in rapier's pipeline and 49 000 of those in its constraint solver, while the copy costs 39 000 a
+//! rollout, under 1 % of a 67-step rollout. rapier's own stage times are summed per model
+//! ([`RapierManipulation::take_stage_times`]) when built with the `rapier-profiler` feature.
 
 use super::hand_colliders::hand_collider_builders;
+use super::rapier_stages::RapierStageTimes;
 use super::reduced::{ManipulationState, ReducedManipulation};
 use crate::kinematic::Frame;
 use crate::model::Dynamics;
@@ -29,6 +38,7 @@ pub struct RapierManipulation {
     hand_colliders: Vec<ColliderHandle>,
     tip_to_hand: Frame,
     key: [f64; 5],
+    stages: RapierStageTimes,
 }
 
 impl Clone for RapierManipulation {
@@ -47,6 +57,7 @@ impl Clone for RapierManipulation {
             hand_colliders: self.hand_colliders.clone(),
             tip_to_hand: self.tip_to_hand,
             key: [f64::NAN; 5],
+            stages: RapierStageTimes::default(),
         }
     }
 }
@@ -134,7 +145,14 @@ impl RapierManipulation {
             hand_colliders,
             tip_to_hand: Frame::from_isometry(&tip_from_hand),
             key: [f64::NAN; 5],
+            stages: RapierStageTimes::default(),
         })
+    }
+
+    /// rapier's stage times summed over the world steps since the last call (timed with the
+    /// `rapier-profiler` feature only), and restarts the sums.
+    pub fn take_stage_times(&mut self) -> RapierStageTimes {
+        std::mem::take(&mut self.stages)
     }
 
     /// Sets the template world to the start state `s`.
@@ -203,6 +221,7 @@ impl Dynamics for RapierManipulation {
         w.wake_up(self.hand, true);
         self.object.apply_passive_forces(w);
         w.step();
+        self.stages.add_step(&w.physics_pipeline.counters);
         let (q, qd) = self.object.read(w);
         let mut deepest = f64::NEG_INFINITY;
         for h in &self.hand_colliders {

@@ -504,6 +504,12 @@ impl<D: Dynamics> Mppi<D> {
         self.u.copy_from_slice(&self.filtered);
     }
 
+    /// Every worker's model (one per pool thread), between iterations: to read what a model
+    /// accumulates over its rollouts, such as the rapier model's stage times.
+    pub fn models_mut(&mut self) -> impl Iterator<Item = &mut D> {
+        self.workers.all().map(|w| &mut w.model)
+    }
+
     /// Rolls the current solution out from `x0` with the first worker's model, calling
     /// `visit(i, state_after_step_i, input_i)`.
     pub fn rollout_solution(

@@ -15,6 +15,7 @@ use super::success::Success;
 use indicatif::{ProgressBar, ProgressStyle};
 use pathwise_shared::clock::ClockMode;
 use pathwise_shared::config::object_catalogue;
+use pathwise_shared::config::ManipulationModelKind;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
@@ -47,6 +48,10 @@ pub struct ExperimentsArgs {
     /// machine).
     #[arg(long, default_value = "sim")]
     pub clock: ClockMode,
+    /// Rollout model of the success experiment's runs: reduced (the default planner's) or
+    /// rapier (the physics engine in the rollouts).
+    #[arg(long, default_value = "reduced")]
+    pub model: ManipulationModelKind,
 }
 
 /// Every experiment, in the order `all` runs them.
@@ -91,6 +96,7 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
             objects,
             manipulation_object: "drawer".into(),
             clock: a.clock,
+            model: a.model,
         },
         "reduced" => {
             let targets = out.join("reduced_targets.toml");
@@ -107,6 +113,7 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
                 objects: vec!["drawer".into()],
                 manipulation_object: "drawer".into(),
                 clock: a.clock,
+                model: a.model,
             }
         }
         other => return Err(format!("--size = {other:?}, allowed: full, reduced")),

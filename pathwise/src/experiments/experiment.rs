@@ -32,6 +32,8 @@ pub struct Size {
     /// costs no simulated time) or the realtime one (the planner's rate is what the machine
     /// gives it, as on the robot).
     pub clock: pathwise_shared::clock::ClockMode,
+    /// The rollout model of the success experiment's runs.
+    pub model: pathwise_shared::config::ManipulationModelKind,
 }
 
 /// One run an experiment needs: its variant (what the summary groups by) and seed.

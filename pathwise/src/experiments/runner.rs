@@ -138,6 +138,8 @@ pub fn run(spec: &RunSpec, resume: bool) -> Result<RunResult, String> {
     }
     cmd.arg("--seconds")
         .arg(spec.seconds.to_string())
+        .arg("--wall-limit")
+        .arg(wall_limit_s(spec).to_string())
         .arg("--clock")
         .arg(spec.clock.as_str())
         .arg("--config")
@@ -156,7 +158,21 @@ pub fn run(spec: &RunSpec, resume: bool) -> Result<RunResult, String> {
     read_result(&report, Some(status.code().unwrap_or(-1)))
 }
 
-/// The result a run left in `report` (its exit code when it was just run).
+/// Wall seconds a run may take before its stack is stopped. On the simulated clock the clock
+/// waits for every plan, so a slow planner slows the run: the rapier rollout model ran the
+/// door 14-17 times slower than real time with two runs at a time on 2 cores (success at
+/// 20-30 s simulated after 345-427 s of wall time), and the default limit of `sim` (600 s)
+/// stopped a 60 s run half-way. 40 wall seconds per simulated second leave room for that; on
+/// the realtime clock a run takes its length plus the stack's start and stop.
+pub fn wall_limit_s(spec: &RunSpec) -> f64 {
+    match spec.clock {
+        pathwise_shared::clock::ClockMode::Sim => (40.0 * spec.seconds).max(600.0),
+        pathwise_shared::clock::ClockMode::Realtime => spec.seconds + 120.0,
+    }
+}
+
+/// The result a run left in `report` (its exit code when it was just run). A run stopped at
+/// its wall-clock limit has no outcome of its task, and is an error.
 fn read_result(report: &Path, exit_code: Option<i32>) -> Result<RunResult, String> {
     let dir = report.parent().unwrap_or(Path::new("."));
     let text = std::fs::read_to_string(report).map_err(|e| {
@@ -167,6 +183,15 @@ fn read_result(report: &Path, exit_code: Option<i32>) -> Result<RunResult, Strin
     })?;
     let report: Value =
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", dir.display()))?;
+    if report["timed_out"] == true {
+        return Err(format!(
+            "the run in {} hit its wall-clock limit after {:.1} s simulated, {:.0} s wall: \
+             its task has no outcome",
+            dir.display(),
+            report["sim_seconds"].as_f64().unwrap_or(f64::NAN),
+            report["wall_seconds"].as_f64().unwrap_or(f64::NAN)
+        ));
+    }
     let recording = report["artifacts"]["recording"]
         .as_str()
         .map(PathBuf::from)
@@ -193,4 +218,48 @@ pub fn reach_config() -> PathwiseConfig {
 /// The default configuration (what `sim door` uses by default).
 pub fn door_config() -> PathwiseConfig {
     PathwiseConfig::default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pathwise_shared::clock::ClockMode;
+
+    fn spec(seconds: f64, clock: ClockMode) -> RunSpec {
+        RunSpec {
+            dir: PathBuf::from("unused"),
+            config: door_config(),
+            task: RunTask::Door {
+                object: "door".into(),
+                start_jitter: false,
+            },
+            seconds,
+            clock,
+        }
+    }
+
+    #[test]
+    fn a_run_on_the_simulated_clock_may_take_forty_wall_seconds_per_simulated_second() {
+        assert_eq!(wall_limit_s(&spec(60.0, ClockMode::Sim)), 2400.0);
+        assert_eq!(wall_limit_s(&spec(5.0, ClockMode::Sim)), 600.0);
+        assert_eq!(wall_limit_s(&spec(60.0, ClockMode::Realtime)), 180.0);
+    }
+
+    #[test]
+    fn a_run_stopped_at_its_wall_clock_limit_has_no_outcome() {
+        let dir = std::env::temp_dir().join(format!("pw-wall-limit-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let report = dir.join("report.json");
+        std::fs::write(
+            &report,
+            r#"{"timed_out": true, "sim_seconds": 33.088, "wall_seconds": 600.4, "success": false}"#,
+        )
+        .unwrap();
+        let err = read_result(&report, Some(1)).expect_err("an error");
+        assert!(
+            err.contains("wall-clock limit after 33.1 s simulated, 600 s wall"),
+            "{err}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

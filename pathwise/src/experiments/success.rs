@@ -25,7 +25,8 @@ impl Experiment for Success {
     }
 
     fn plan(&self, size: &Size, dir: &Path) -> Vec<PlannedRun> {
-        let config = door_config();
+        let mut config = door_config();
+        config.manipulation.model = size.model;
         size.objects
             .iter()
             .flat_map(|object| {
@@ -107,9 +108,11 @@ impl Experiment for Success {
             caption: format!(
                 "`sim door --object NAME --start-jitter --seed S`, {} seed(s) per object (the \
                  seed draws the base's start pose, up to 0.2 m and 0.3 rad off, and the \
-                 planner's noise), at most {} s on the {} clock; success: the object within \
-                 its tolerance of the target for 0.5 s and no command beyond a limit.",
+                 planner's noise), the {} rollout model, at most {} s on the {} clock; success: \
+                 the object within its tolerance of the target for 0.5 s and no command beyond \
+                 a limit.",
                 size.seeds,
+                size.model.as_str(),
                 size.door_seconds,
                 size.clock.as_str()
             ),

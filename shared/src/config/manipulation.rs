@@ -29,6 +29,17 @@ impl ManipulationModelKind {
     }
 }
 
+impl std::str::FromStr for ManipulationModelKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "reduced" => Ok(Self::Reduced),
+            "rapier" => Ok(Self::Rapier),
+            other => Err(format!("model '{other}' is not one of: reduced, rapier")),
+        }
+    }
+}
+
 /// How the rapier rollout model represents the hand's collision geometry (paper Table I and
 /// Fig. 8: the collision shape sets the planner's rate, most of all in contact). The reduced
 /// model always uses capsules.
