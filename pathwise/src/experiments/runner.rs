@@ -164,7 +164,7 @@ pub fn run(spec: &RunSpec, resume: bool) -> Result<RunResult, String> {
 /// 20-30 s simulated after 345-427 s of wall time), and the default limit of `sim` (600 s)
 /// stopped a 60 s run half-way. 40 wall seconds per simulated second leave room for that; on
 /// the realtime clock a run takes its length plus the stack's start and stop.
-pub fn wall_limit_s(spec: &RunSpec) -> f64 {
+fn wall_limit_s(spec: &RunSpec) -> f64 {
     match spec.clock {
         pathwise_shared::clock::ClockMode::Sim => (40.0 * spec.seconds).max(600.0),
         pathwise_shared::clock::ClockMode::Realtime => spec.seconds + 120.0,
