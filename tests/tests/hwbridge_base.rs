@@ -127,8 +127,15 @@ fn reach_config(env: &TestEnv, cmd: &str, odom: &str, mocap: Option<&str>) -> st
     cfg
 }
 
-/// Runs `sim reach` through hwbridge against the fakes with `targets`; returns the report.
-fn reach(env: &TestEnv, arm: &FakeFci, cfg: &std::path::Path, targets: &str) -> serde_json::Value {
+/// Runs `sim reach` through hwbridge against the fakes with `targets`, each allowed
+/// `target_timeout` seconds (60 for them all); returns the report.
+fn reach(
+    env: &TestEnv,
+    arm: &FakeFci,
+    cfg: &std::path::Path,
+    targets: &str,
+    target_timeout: &str,
+) -> serde_json::Value {
     let file = env.path("targets.toml");
     std::fs::write(&file, targets).unwrap();
     let (cfg, file) = (cfg.to_str().unwrap(), file.to_str().unwrap());
@@ -140,7 +147,7 @@ fn reach(env: &TestEnv, arm: &FakeFci, cfg: &std::path::Path, targets: &str) -> 
         "--seconds",
         "60",
         "--target-timeout",
-        "25",
+        target_timeout,
     ];
     let r = env.sim_on_hardware("reach", &arm.address(), &args, 120);
     arm.report().assert_clean(&r["hwbridge"]);
@@ -166,6 +173,10 @@ fn with_motion_capture_the_base_is_where_the_capture_sees_it_not_where_odometry_
         &arm,
         &cfg,
         &format!("[[target]]\nposition = {target:?}\nrpy = [3.14159, 0.0, 0.0]\n"),
+        // the 2 m drive's last centimetres and hundredths of a radian come slowly (cost
+        // falling exponentially): 11.5-16.8 s on an idle machine, over 25 s beside another
+        // stack on two cores
+        "55",
     );
     assert_eq!(f(&r, "task.reached"), 1.0, "{}", r["task"]);
     // ground truth from the fake: the base drove to the arm's reach of the target (the
@@ -191,6 +202,7 @@ fn the_planner_reaches_two_targets_through_hwbridge_with_the_fake_robot() {
         &cfg,
         "[[target]]\nposition = [0.75, 0.20, 0.55]\nrpy = [3.14159, 0.0, 0.0]\n\n\
          [[target]]\nposition = [1.60, 0.60, 0.80]\nrpy = [3.14159, 0.0, 0.5]\n",
+        "25",
     );
     // both targets reached: the second one only with the base driven over ROS 2
     assert_eq!(f(&r, "task.reached"), 2.0, "{}", r["task"]);
@@ -268,8 +280,14 @@ fn a_person_from_motion_capture_is_published_as_a_moving_obstacle_beside_a_table
     ];
     let r = env.sim_on_hardware("track", &arm.address(), &args, 60);
     let hw = &r["hwbridge"];
-    // every tenth cycle of 3 s at 1 kHz
-    assert!(f(&r, "hwbridge.obstacle_messages") > 250.0, "{hw}");
+    // every tenth cycle of the bridge (which runs on the realtime clock: how many cycles
+    // 3 s holds depends on the machine's load, 2072 seen on a loaded one)
+    let (messages, cycles) = (
+        f(&r, "hwbridge.obstacle_messages"),
+        f(&r, "hwbridge.cycles"),
+    );
+    assert!(cycles > 1000.0, "{hw}");
+    assert_eq!(messages, (cycles / 10.0).ceil(), "{hw}");
     let obstacles = hw["obstacles"].as_array().unwrap();
     let table = &obstacles[0];
     assert_eq!(table["name"], "table");
