@@ -62,6 +62,7 @@ pub fn build(
             "stats_available": o.tracker.is_some(),
         },
         "simbridge": {
+            "sched": if b.sched_fifo { "fifo" } else { "other" },
             "steps": b.steps,
             "step_us_p50": b.step_us_p50,
             "watchdog_stops": b.watchdog_stops,

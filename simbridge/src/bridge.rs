@@ -129,6 +129,9 @@ pub struct BridgeSummary {
     /// with collision shapes).
     #[serde(default)]
     pub self_contacts: Option<SelfContactReport>,
+    /// The loop ran under SCHED_FIFO (`sim.rt_priority`, realtime clock only).
+    #[serde(default)]
+    pub sched_fifo: bool,
 }
 
 /// Runs the bridge until SIGINT/SIGTERM or `--seconds` of simulated time.
@@ -186,6 +189,11 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
     let mut touching = vec![false; world.contact_links().len() * parts];
     let mut touching_steps = vec![0u64; touching.len()];
     let mut in_watchdog = false;
+    // on the realtime clock the world keeps its rate as the robot's hardware would
+    if clock == ClockMode::Realtime && cfg.sim.rt_priority > 0 {
+        summary.sched_fifo =
+            pathwise_shared::rt::make_realtime(cfg.sim.rt_priority, cfg.sim.core).fifo;
+    }
     let t_start = monotonic_ns();
     if !(args.clock_start.is_finite() && args.clock_start >= 0.0) {
         return Err(SimbridgeError::Config(ConfigError::invalid(

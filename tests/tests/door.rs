@@ -25,6 +25,8 @@ fn common_checks(r: &serde_json::Value) {
     assert_eq!(r["planner"]["model"], "reduced");
     assert_eq!(f(r, "planner.rollouts"), 20.0);
     assert_eq!(f(r, "planner.horizon_steps"), 67.0);
+    // on the simulated clock the world asks for no real-time priority
+    assert_eq!(r["simbridge"]["sched"], "other");
 }
 
 #[test]

@@ -305,6 +305,12 @@ fn the_success_experiment_runs_on_the_realtime_clock_one_stack_at_a_time() {
         // the stack ran on the realtime clock: the tracker said so, and its ticks took time
         assert_eq!(report["lowlevel"]["clock"], "realtime", "{report}");
         assert!(f(&report, "wall_seconds") >= f(&report, "sim_seconds") * 0.9);
+        // the simulated world, standing for the robot's hardware, got what the tracker got:
+        // SCHED_FIFO where the machine permits it, SCHED_OTHER where it does not
+        assert_eq!(
+            report["simbridge"]["sched"], report["lowlevel"]["sched"],
+            "{report}"
+        );
     }
     // realtime runs share no machine: more than one at a time is refused
     let o = env.run(

@@ -70,6 +70,24 @@ impl ConfigError {
 }
 
 /// Checks `lo <= v <= hi` (and finiteness).
+/// A SCHED_FIFO priority: 1..=99, or 0 for SCHED_OTHER.
+pub(crate) fn check_rt_priority(
+    file: &std::path::Path,
+    key: &str,
+    priority: i32,
+) -> Result<(), ConfigError> {
+    if (0..=99).contains(&priority) {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            file,
+            key,
+            priority,
+            "0 ..= 99 (0: SCHED_OTHER)",
+        ))
+    }
+}
+
 pub(crate) fn check_range(
     file: &std::path::Path,
     key: &str,

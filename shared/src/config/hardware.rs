@@ -1,6 +1,6 @@
 //! `[hardware]`: the real robot behind `hwbridge`.
 
-use super::error::{check_range, ConfigError};
+use super::error::{check_range, check_rt_priority, ConfigError};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -145,14 +145,7 @@ impl HardwareConfig {
                 ));
             }
         }
-        if !(0..=99).contains(&self.rt_priority) {
-            return Err(ConfigError::invalid(
-                file,
-                "hardware.rt_priority",
-                self.rt_priority,
-                "0 ..= 99 (0: SCHED_OTHER)",
-            ));
-        }
+        check_rt_priority(file, "hardware.rt_priority", self.rt_priority)?;
         check_range(
             file,
             "hardware.torque_rate_limit",

@@ -1,4 +1,4 @@
-use super::error::{check_range, ConfigError};
+use super::error::{check_range, check_rt_priority, ConfigError};
 use super::ObjectConfig;
 use crate::clock::ClockMode;
 use serde::{Deserialize, Serialize};
@@ -107,14 +107,7 @@ impl TrackerConfig {
             1e-3,
             60.0,
         )?;
-        if !(0..=99).contains(&self.rt_priority) {
-            return Err(ConfigError::invalid(
-                file,
-                "tracker.rt_priority",
-                self.rt_priority,
-                "0 ..= 99 (0: SCHED_OTHER)",
-            ));
-        }
+        check_rt_priority(file, "tracker.rt_priority", self.rt_priority)?;
         Ok(())
     }
 }
@@ -168,6 +161,18 @@ pub struct SimConfig {
     pub arm_armature: f64,
     /// `"physics"` (rapier3d, default) or `"kinematic"`.
     pub model: SimModel,
+    /// SCHED_FIFO priority of the world's loop on the realtime clock, where it stands for the
+    /// robot's own hardware, which keeps its 1 kHz whatever the planner costs; 0 keeps
+    /// SCHED_OTHER (unpinned, memory not locked), and the sim clock never asks. Default 70:
+    /// below the tracker's 80, so that the pinned tracker's tick preempts a step (about
+    /// 0.2 ms) and the world moves to the other core. Left to SCHED_OTHER beside the rapier
+    /// planner's two busy threads the world took 0.89-0.97 of its steps and the tracker,
+    /// seeing stale states, ramped to rest 13-137 times in 25 s; under FIFO 1.00 and 0-10.
+    pub rt_priority: i32,
+    /// Core to pin the world's loop to on the realtime clock, if any. Default none: the
+    /// scheduler moves it off the core where the tracker's tick preempts it (pinned to 0 it
+    /// ramped the tracker to rest 2-7 times in 25 s of the rapier door, unpinned 0-1).
+    pub core: Option<usize>,
     /// The articulated object; default a door on a vertical hinge.
     pub object: ObjectConfig,
 }
@@ -183,6 +188,8 @@ impl Default for SimConfig {
             hand_friction: 0.01,
             arm_armature: 0.1,
             model: SimModel::Physics,
+            rt_priority: 70,
+            core: None,
             object: ObjectConfig::default(),
         }
     }
@@ -208,6 +215,30 @@ impl SimConfig {
         check_range(file, "sim.hold_damping", self.hold_damping, 0.0, 1e4)?;
         check_range(file, "sim.hand_friction", self.hand_friction, 0.0, 10.0)?;
         check_range(file, "sim.arm_armature", self.arm_armature, 0.0, 10.0)?;
+        check_rt_priority(file, "sim.rt_priority", self.rt_priority)?;
         self.object.validate(file)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::PathwiseConfig;
+    use std::path::Path;
+
+    #[test]
+    fn a_world_priority_beyond_fifo_range_names_its_key_and_the_range() {
+        let file = Path::new("robot.toml");
+        let parse = |text: &str| {
+            let cfg = PathwiseConfig::from_toml_str(text, file).unwrap();
+            cfg.validate(file).map(|_| cfg)
+        };
+        let err = parse("[sim]\nrt_priority = 120\n").unwrap_err().to_string();
+        assert!(err.contains("robot.toml"), "{err}");
+        assert!(err.contains("sim.rt_priority"), "{err}");
+        assert!(err.contains("120") && err.contains("0 ..= 99"), "{err}");
+        assert_eq!(
+            parse("[sim]\nrt_priority = 0\n").unwrap().sim.rt_priority,
+            0
+        );
     }
 }
