@@ -432,14 +432,8 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
             time_iterations(params, rapier, p.x0, p.cost, a.seconds, engine)?
         }
     };
-    let stage_median = |i: usize| {
-        let mut v: Vec<f64> = stages.iter().map(|s| s[i]).collect();
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    let mut sorted = times.clone();
-    sorted.sort_by(f64::total_cmp);
-    let median = sorted[sorted.len() / 2];
+    let stage_median = |i: usize| upper_median(stages.iter().map(|s| s[i]).collect());
+    let median = upper_median(times.clone());
     let steps = (a.rollouts * a.horizon_steps) as f64;
     let mut out = json!({
         "model": a.model,
@@ -468,6 +462,13 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
     Ok(0)
 }
 
+/// The element at half the length of `v` sorted (the upper of the two middle ones when the
+/// length is even); `v` is not empty.
+fn upper_median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
 /// rapier's stage times of each timed iteration, summed over its workers' world steps, as
 /// `{"steps_per_iteration": n, "us_per_iteration_median": {stage: us}}` (CPU time summed over
 /// the threads); `None` for the other models. Without the `rapier-profiler` feature rapier
@@ -482,9 +483,8 @@ fn engine_stages(
     }
     let mut medians = serde_json::Map::new();
     for (i, name) in RAPIER_STAGES.iter().enumerate() {
-        let mut v: Vec<f64> = engine.iter().map(|t| t.us[i]).collect();
-        v.sort_by(f64::total_cmp);
-        medians.insert((*name).into(), json!(v[v.len() / 2]));
+        let v = upper_median(engine.iter().map(|t| t.us[i]).collect());
+        medians.insert((*name).into(), json!(v));
     }
     Some(json!({"steps_per_iteration": first.steps, "us_per_iteration_median": medians}))
 }

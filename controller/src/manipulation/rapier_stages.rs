@@ -4,7 +4,9 @@
 //! stages only when built with its `profiler` feature (this crate's `rapier-profiler`);
 //! without it every time stays zero and [`RapierStageTimes::timed`] is false.
 
-use rapier3d::counters::{Counters, Timer};
+use rapier3d::counters::Counters;
+#[cfg(feature = "rapier-profiler")]
+use rapier3d::counters::Timer;
 
 /// The stages, in rapier's order; they nest as rapier's do: collision detection holds the
 /// broad and the narrow phase, the solver holds the constraints' assembly and the velocity
@@ -45,6 +47,7 @@ pub struct RapierStageTimes {
     pub us: [f64; RAPIER_STAGES.len()],
 }
 
+#[cfg(feature = "rapier-profiler")]
 fn timers(c: &Counters) -> [&Timer; RAPIER_STAGES.len()] {
     [
         &c.step_time,
@@ -63,12 +66,18 @@ fn timers(c: &Counters) -> [&Timer; RAPIER_STAGES.len()] {
 }
 
 impl RapierStageTimes {
-    /// Adds the counters of one world step.
+    /// Adds the counters of one world step (their times only with the `rapier-profiler`
+    /// feature: without it rapier's timers stay zero, and a rollout step does no work for
+    /// them).
+    #[inline]
     pub fn add_step(&mut self, c: &Counters) {
         self.steps += 1;
+        #[cfg(feature = "rapier-profiler")]
         for (sum, t) in self.us.iter_mut().zip(timers(c)) {
             *sum += t.time().as_secs_f64() * 1e6;
         }
+        #[cfg(not(feature = "rapier-profiler"))]
+        let _ = c;
     }
 
     /// Adds `o`'s sums to these (another worker's).

@@ -32,11 +32,10 @@ impl ManipulationModelKind {
 impl std::str::FromStr for ManipulationModelKind {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "reduced" => Ok(Self::Reduced),
-            "rapier" => Ok(Self::Rapier),
-            other => Err(format!("model '{other}' is not one of: reduced, rapier")),
-        }
+        [Self::Reduced, Self::Rapier]
+            .into_iter()
+            .find(|k| k.as_str() == s)
+            .ok_or_else(|| format!("model '{s}' is not one of: reduced, rapier"))
     }
 }
 
