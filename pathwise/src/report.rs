@@ -145,6 +145,8 @@ pub fn planner_json(
                          "filter": c.stage_us_p50[4]},
         "sim_rate_hz": sim_rate_hz,
         "obstacles_rejected": c.obstacles_rejected,
+        "obstacles_full_merges": c.obstacles_full_merges,
+        "obstacles_most_dropped": c.obstacles_most_dropped,
         "obstacles_stale_plans": c.obstacles_stale_plans,
         "plans_in_contact": c.plans_in_contact,
         "stats_available": available,

@@ -28,8 +28,12 @@ pub struct ObstacleSources {
     merged: ObstacleStates,
     /// Messages refused by [`ObstacleStates::check`], both sources.
     pub rejected: u64,
-    /// Obstacles left out of a merge because the message was full (per merged message).
-    pub dropped: u64,
+    /// Merged messages that left obstacles out, the sources together holding more than one
+    /// message does ([`crate::config::MAX_OBSTACLES`]; the later source's are the ones left
+    /// out).
+    pub full_merges: u64,
+    /// Most obstacles one merged message left out.
+    pub most_dropped: u64,
 }
 
 impl ObstacleSources {
@@ -43,7 +47,8 @@ impl ObstacleSources {
             newest: [None, None],
             merged: ObstacleStates::default(),
             rejected: 0,
-            dropped: 0,
+            full_merges: 0,
+            most_dropped: 0,
         })
     }
 
@@ -72,8 +77,10 @@ impl ObstacleSources {
             let mut sources = self.newest.iter().flatten();
             if let Some(first) = sources.next() {
                 self.merged = *first;
-                for m in sources {
-                    self.dropped += self.merged.merge(m) as u64;
+                let dropped: u64 = sources.map(|m| self.merged.merge(m) as u64).sum();
+                if dropped > 0 {
+                    self.full_merges += 1;
+                    self.most_dropped = self.most_dropped.max(dropped);
                 }
             }
         }

@@ -90,4 +90,5 @@ fn a_body_seen_only_on_ros2_keeps_the_hand_off_the_target_inside_it() {
         "the hand {off} m from the ball's centre\n{ros2_log}"
     );
     assert_eq!(f(&r, "planner.obstacles_rejected"), 0.0);
+    assert_eq!(f(&r, "planner.obstacles_full_merges"), 0.0);
 }

@@ -130,6 +130,7 @@ pub fn control_loop<P: Problem>(
             state = s;
             new_state = true;
         }
+        let full_before = obstacle_sources.full_merges;
         if let (_, Some(r)) = obstacle_sources.poll() {
             if obstacle_sources.rejected.is_power_of_two() {
                 tracing::warn!(
@@ -139,6 +140,17 @@ pub fn control_loop<P: Problem>(
                     obstacle_sources.rejected
                 );
             }
+        }
+        let full = obstacle_sources.full_merges;
+        if full != full_before && full.is_power_of_two() {
+            tracing::warn!(
+                "controller: the obstacle sources together sent more than {} obstacles; the \
+                 external source's beyond them are not planned around (up to {} left out; {} \
+                 merged states so far)",
+                pathwise_shared::config::MAX_OBSTACLES,
+                obstacle_sources.most_dropped,
+                full
+            );
         }
         let mut end_plans = false;
         match server.accept_pending(problem, &state) {
@@ -337,6 +349,8 @@ pub fn control_loop<P: Problem>(
     let mut summary =
         ControllerSummary::from_samples(&times_ms, &stage, &rollouts, mppi.params(), n);
     summary.obstacles_rejected = obstacle_sources.rejected;
+    summary.obstacles_full_merges = obstacle_sources.full_merges;
+    summary.obstacles_most_dropped = obstacle_sources.most_dropped;
     summary.obstacles_stale_plans = stale_plans;
     summary.plans_in_contact = contact_plans;
     Ok(summary)

@@ -93,6 +93,13 @@ pub struct ControllerSummary {
     /// Obstacle states refused ([`pathwise_shared::ObstacleStates::check`]).
     #[serde(default)]
     pub obstacles_rejected: u64,
+    /// Merged obstacle states that left obstacles out: the bridge's and the external
+    /// source's together more than a message holds.
+    #[serde(default)]
+    pub obstacles_full_merges: u64,
+    /// Most obstacles one merged state left out.
+    #[serde(default)]
+    pub obstacles_most_dropped: u64,
     /// Plans made while the newest obstacle state was older than
     /// `collision.obstacle_max_age_s` (kept, with a growing margin).
     #[serde(default)]
@@ -139,6 +146,8 @@ impl ControllerSummary {
             stage_us_p50: stage_p50,
             model: String::new(),
             obstacles_rejected: 0,
+            obstacles_full_merges: 0,
+            obstacles_most_dropped: 0,
             obstacles_stale_plans: 0,
             plans_in_contact: 0,
         }
