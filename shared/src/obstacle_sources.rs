@@ -29,8 +29,7 @@ pub struct ObstacleSources {
     /// Messages refused by [`ObstacleStates::check`], both sources.
     pub rejected: u64,
     /// Merged messages that left obstacles out, the sources together holding more than one
-    /// message does ([`crate::config::MAX_OBSTACLES`]; the later source's are the ones left
-    /// out).
+    /// message does ([`crate::config::MAX_OBSTACLES`]; see [`Self::poll`] for which).
     pub full_merges: u64,
     /// Most obstacles one merged message left out.
     pub most_dropped: u64,
@@ -54,9 +53,11 @@ impl ObstacleSources {
 
     /// Takes each source's newest message; one that fails its check is refused, counted and
     /// returned (the last of this poll) while the source's previous message stays. When a
-    /// source sent a message it kept, the sources are merged again ([`Self::merged`]); returns
-    /// also whether that happened.
-    pub fn poll(&mut self) -> (bool, Option<RejectedObstacles>) {
+    /// source sent a message it kept, the sources are merged again ([`Self::merged`]),
+    /// keeping, when they hold more than one message does, those nearest `near` (the robot's
+    /// base, x and y; none: the first source's first, [`ObstacleStates::merge_nearest`]);
+    /// returns also whether that happened.
+    pub fn poll(&mut self, near: Option<[f64; 2]>) -> (bool, Option<RejectedObstacles>) {
         let (mut changed, mut rejected) = (false, None);
         for ((sub, newest), source) in self.subs.iter().zip(&mut self.newest).zip(SOURCE_NAMES) {
             let Some(m) = ipc::take_latest(sub) else {
@@ -77,7 +78,12 @@ impl ObstacleSources {
             let mut sources = self.newest.iter().flatten();
             if let Some(first) = sources.next() {
                 self.merged = *first;
-                let dropped: u64 = sources.map(|m| self.merged.merge(m) as u64).sum();
+                let dropped: u64 = sources
+                    .map(|m| match near {
+                        Some(p) => self.merged.merge_nearest(m, p),
+                        None => self.merged.merge(m),
+                    } as u64)
+                    .sum();
                 if dropped > 0 {
                     self.full_merges += 1;
                     self.most_dropped = self.most_dropped.max(dropped);

@@ -52,10 +52,16 @@ impl ProcessArgs {
 /// Environment variable naming a Chrome/Perfetto trace file to write (`sim ... --trace`).
 pub const TRACE_ENV: &str = "PATHWISE_TRACE";
 
+/// The log filter without `RUST_LOG`: pathwise's own information, and only warnings from the
+/// DDS stack under `pathwise ros2` and the base bridge (RustDDS and ros2-client report every
+/// socket, discovery match and topic at info, some thirty lines a node).
+pub const DEFAULT_LOG_FILTER: &str = "info,rustdds=warn,ros2_client=warn";
+
 static TRACE_GUARD: std::sync::Mutex<Option<tracing_chrome::FlushGuard>> =
     std::sync::Mutex::new(None);
 
-/// Logs to stderr, filtered by `RUST_LOG` (default `info`). With `$PATHWISE_TRACE` set, also
+/// Logs to stderr, filtered by `RUST_LOG` (default [`DEFAULT_LOG_FILTER`]), coloured only on
+/// a terminal (a journal or a log file gets plain text). With `$PATHWISE_TRACE` set, also
 /// records every span (planner stages, tracker ticks, physics steps) into that file in the
 /// Chrome trace format (opens in Perfetto or chrome://tracing); call [`finish_tracing`] before
 /// exiting. Tracing allocates per span: it is a diagnostic mode, not for the robot.
@@ -65,10 +71,11 @@ pub fn init_logging() {
     use tracing_subscriber::layer::SubscriberExt;
     use tracing_subscriber::util::SubscriberInitExt;
     use tracing_subscriber::Layer;
-    let filter =
-        tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into());
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| DEFAULT_LOG_FILTER.into());
     let fmt = tracing_subscriber::fmt::layer()
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .with_filter(filter);
     let chrome = std::env::var_os(TRACE_ENV).map(|path| {
         let (layer, guard) = tracing_chrome::ChromeLayerBuilder::new()

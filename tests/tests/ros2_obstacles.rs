@@ -91,4 +91,13 @@ fn a_body_seen_only_on_ros2_keeps_the_hand_off_the_target_inside_it() {
     );
     assert_eq!(f(&r, "planner.obstacles_rejected"), 0.0);
     assert_eq!(f(&r, "planner.obstacles_full_merges"), 0.0);
+    // the log says what pathwise does, in plain text, not every DDS socket and match
+    assert!(
+        ros2_log.contains("ros2: obstacles for the planner"),
+        "{ros2_log}"
+    );
+    assert!(
+        !ros2_log.contains("rustdds") && !ros2_log.contains('\u{1b}'),
+        "{ros2_log}"
+    );
 }

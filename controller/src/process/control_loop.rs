@@ -77,6 +77,8 @@ pub fn control_loop<P: Problem>(
         ipc::sole_publisher::<PlannerStats>(&node, &names.planner_stats()).map_err(ipc_err)?;
     let state_sub = ipc::latest_subscriber::<RobotState>(&node, &names.state()).map_err(ipc_err)?;
     let mut obstacle_sources = ObstacleSources::open(&node, names).map_err(ipc_err)?;
+    // the arm's joints of a state, unused: the obstacles are kept nearest the base
+    let mut arm_scratch = [0.0; pathwise_shared::MAX_DOF];
     let mut stale_plans = 0u64;
     let mut stale = false;
     let mut contact_plans = 0u64;
@@ -131,7 +133,8 @@ pub fn control_loop<P: Problem>(
             new_state = true;
         }
         let full_before = obstacle_sources.full_merges;
-        if let (_, Some(r)) = obstacle_sources.poll() {
+        let [x, y, _] = problem.joint_map().split(&state.q, &mut arm_scratch);
+        if let (_, Some(r)) = obstacle_sources.poll(Some([x, y])) {
             if obstacle_sources.rejected.is_power_of_two() {
                 tracing::warn!(
                     "controller: rejected obstacle states from the {} ({:?}; {} so far)",
@@ -144,9 +147,9 @@ pub fn control_loop<P: Problem>(
         let full = obstacle_sources.full_merges;
         if full != full_before && full.is_power_of_two() {
             tracing::warn!(
-                "controller: the obstacle sources together sent more than {} obstacles; the \
-                 external source's beyond them are not planned around (up to {} left out; {} \
-                 merged states so far)",
+                "controller: the obstacle sources together sent more than {} obstacles; those \
+                 farthest from the base are not planned around (up to {} left out; {} merged \
+                 states so far)",
                 pathwise_shared::config::MAX_OBSTACLES,
                 obstacle_sources.most_dropped,
                 full

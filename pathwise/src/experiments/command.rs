@@ -52,6 +52,11 @@ pub struct ExperimentsArgs {
     /// rapier (the physics engine in the rollouts).
     #[arg(long, default_value = "reduced")]
     pub model: ManipulationModelKind,
+    /// Plans per simulated second of the success experiment's runs on the simulated clock
+    /// (`kinematic.sim_rate_hz`, default 400): the bridge holds its clock for one plan per
+    /// period, so a slow rollout model's runs take that much less wall time at a lower rate.
+    #[arg(long)]
+    pub sim_rate_hz: Option<f64>,
 }
 
 /// Every experiment, in the order `all` runs them.
@@ -97,6 +102,7 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
             manipulation_object: "drawer".into(),
             clock: a.clock,
             model: a.model,
+            sim_rate_hz: a.sim_rate_hz,
         },
         "reduced" => {
             let targets = out.join("reduced_targets.toml");
@@ -114,10 +120,20 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
                 manipulation_object: "drawer".into(),
                 clock: a.clock,
                 model: a.model,
+                sim_rate_hz: a.sim_rate_hz,
             }
         }
         other => return Err(format!("--size = {other:?}, allowed: full, reduced")),
     };
+    if let Some(hz) = a.sim_rate_hz {
+        if a.clock != ClockMode::Sim || !(1.0..=1000.0).contains(&hz) {
+            return Err(format!(
+                "--sim-rate-hz = {hz} with --clock {}: allowed: 1 ..= 1000 on the sim clock \
+                 (on the realtime clock the planner runs at the rate the machine gives it)",
+                a.clock.as_str()
+            ));
+        }
+    }
     if let Some(n) = a.seeds {
         if !(1..=100).contains(&n) {
             return Err(format!("--seeds = {n}, allowed: 1 ..= 100"));

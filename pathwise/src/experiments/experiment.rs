@@ -34,6 +34,9 @@ pub struct Size {
     pub clock: pathwise_shared::clock::ClockMode,
     /// The rollout model of the success experiment's runs.
     pub model: pathwise_shared::config::ManipulationModelKind,
+    /// Plans per simulated second of the success experiment's runs on the simulated clock
+    /// (`kinematic.sim_rate_hz`; none: the configuration's).
+    pub sim_rate_hz: Option<f64>,
 }
 
 /// One run an experiment needs: its variant (what the summary groups by) and seed.

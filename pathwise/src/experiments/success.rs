@@ -9,6 +9,7 @@ use super::runner::{door_config, RunTask};
 use super::stats::{mean_std, median};
 use super::table::{mean_pm, num, Table};
 use crate::plots::{render, Bar, Panel};
+use pathwise_shared::clock::ClockMode;
 use serde_json::json;
 use std::path::Path;
 
@@ -27,6 +28,9 @@ impl Experiment for Success {
     fn plan(&self, size: &Size, dir: &Path) -> Vec<PlannedRun> {
         let mut config = door_config();
         config.manipulation.model = size.model;
+        if let Some(hz) = size.sim_rate_hz {
+            config.kinematic.sim_rate_hz = hz;
+        }
         size.objects
             .iter()
             .flat_map(|object| {
@@ -108,14 +112,66 @@ impl Experiment for Success {
             caption: format!(
                 "`sim door --object NAME --start-jitter --seed S`, {} seed(s) per object (the \
                  seed draws the base's start pose, up to 0.2 m and 0.3 rad off, and the \
-                 planner's noise), the {} rollout model, at most {} s on the {} clock; success: \
-                 the object within its tolerance of the target for 0.5 s and no command beyond \
-                 a limit.",
+                 planner's noise), the {} rollout model, at most {} s on the {} clock{}; \
+                 success: the object within its tolerance of the target for 0.5 s and no \
+                 command beyond a limit.",
                 size.seeds,
                 size.model.as_str(),
                 size.door_seconds,
-                size.clock.as_str()
+                size.clock.as_str(),
+                match size.clock {
+                    ClockMode::Sim => format!(
+                        " ({} plans per simulated second)",
+                        size.sim_rate_hz
+                            .unwrap_or_else(|| door_config().kinematic.sim_rate_hz)
+                    ),
+                    ClockMode::Realtime => String::new(),
+                }
             ),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pathwise_shared::config::ManipulationModelKind;
+
+    #[test]
+    fn every_run_plans_at_the_sim_rate_and_with_the_model_asked_for() {
+        let size = Size {
+            seeds: 2,
+            reach_seconds: 1.0,
+            reach_targets: None,
+            door_seconds: 60.0,
+            shapes_seconds: 1.0,
+            shapes_seeds: 1,
+            rollouts: vec![20],
+            objects: vec!["door".into(), "drawer".into()],
+            manipulation_object: "drawer".into(),
+            clock: ClockMode::Sim,
+            model: ManipulationModelKind::Rapier,
+            sim_rate_hz: Some(100.0),
+        };
+        let runs = Success.plan(&size, Path::new("unused"));
+        assert_eq!(runs.len(), 4);
+        for r in &runs {
+            assert_eq!(r.spec.config.kinematic.sim_rate_hz, 100.0);
+            assert_eq!(
+                r.spec.config.manipulation.model,
+                ManipulationModelKind::Rapier
+            );
+        }
+        let default = Success.plan(
+            &Size {
+                sim_rate_hz: None,
+                ..size
+            },
+            Path::new("unused"),
+        );
+        assert_eq!(
+            default[0].spec.config.kinematic.sim_rate_hz,
+            door_config().kinematic.sim_rate_hz
+        );
     }
 }

@@ -31,6 +31,17 @@ impl ObstacleState {
         }
     }
 
+    /// Horizontal distance from `p` (x, y) to the circle that bounds the obstacle's
+    /// footprint (negative inside it): a box's half diagonal, a sphere's or capsule's radius.
+    pub fn horizontal_gap(&self, p: [f64; 2]) -> f64 {
+        let [hx, hy, _] = self.half_extents;
+        let radius = match ObstacleShapeKind::from_code(self.shape) {
+            Some(ObstacleShapeKind::Box) => hx.hypot(hy),
+            _ => hx.max(hy),
+        };
+        (self.position[0] - p[0]).hypot(self.position[1] - p[1]) - radius
+    }
+
     /// Obstacle `id` of a scene, configured as `o`, at `position` turned by `yaw` and moving
     /// at `velocity`.
     pub fn of(
@@ -122,20 +133,49 @@ impl ObstacleStates {
     /// stops ages the whole scene (its stale margin applies). `other`'s obstacles beyond
     /// [`MAX_OBSTACLES`] are dropped; returns how many.
     pub fn merge(&mut self, other: &Self) -> usize {
+        self.merge_keeping(other, None)
+    }
+
+    /// [`Self::merge`], but when the two hold more than [`MAX_OBSTACLES`] the ones left out
+    /// are those farthest from `near` (the robot's base, x and y in the world): ranked by the
+    /// horizontal distance from it to their footprint's bounding circle, so that the robot
+    /// never plans without the obstacle beside it because a far one took its place. The
+    /// kept ones stay in their sources' order. Returns how many were left out.
+    pub fn merge_nearest(&mut self, other: &Self, near: [f64; 2]) -> usize {
+        self.merge_keeping(other, Some(near))
+    }
+
+    fn merge_keeping(&mut self, other: &Self, near: Option<[f64; 2]>) -> usize {
         let (a, b) = (self.header.stamp_ns, other.header.stamp_ns);
         let stamp = a.min(b);
         let back = |from: i64| (stamp - from) as f64 * 1e-9;
-        let n = self.valid().len();
-        for o in &mut self.obstacles[..n] {
-            *o = o.carried(back(a));
+        let mut all = [ObstacleState::default(); 2 * MAX_OBSTACLES];
+        let mut total = 0;
+        for (o, dt) in (self.valid().iter().map(|o| (o, back(a))))
+            .chain(other.valid().iter().map(|o| (o, back(b))))
+        {
+            all[total] = o.carried(dt);
+            total += 1;
         }
-        let mut dropped = 0;
-        for o in other.valid() {
-            if self.n as usize >= MAX_OBSTACLES {
-                dropped += 1;
-                continue;
+        let mut keep = [true; 2 * MAX_OBSTACLES];
+        let dropped = total.saturating_sub(MAX_OBSTACLES);
+        match near {
+            // the farthest first out, ties to the later one
+            Some(p) => {
+                for _ in 0..dropped {
+                    let gap = |o: &ObstacleState| o.horizontal_gap(p);
+                    let far = (0..total)
+                        .filter(|&i| keep[i])
+                        .max_by(|&i, &j| gap(&all[i]).total_cmp(&gap(&all[j])))
+                        .expect("more obstacles than room");
+                    keep[far] = false;
+                }
             }
-            self.push(o.carried(back(b)));
+            None => keep[MAX_OBSTACLES..].fill(false),
+        }
+        self.n = 0;
+        for (o, _) in all[..total].iter().zip(keep).filter(|(_, k)| *k) {
+            self.push(*o);
         }
         self.header.stamp_ns = stamp;
         dropped
