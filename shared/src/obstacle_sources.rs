@@ -55,7 +55,7 @@ impl ObstacleSources {
     /// returned (the last of this poll) while the source's previous message stays. When a
     /// source sent a message it kept, the sources are merged again ([`Self::merged`]),
     /// keeping, when they hold more than one message does, those nearest `near` (the robot's
-    /// base, x and y; none: the first source's first, [`ObstacleStates::merge_nearest`]);
+    /// base, x and y; none: the first source's first, [`ObstacleStates::merge_keeping_nearest`]);
     /// returns also whether that happened.
     pub fn poll(&mut self, near: Option<[f64; 2]>) -> (bool, Option<RejectedObstacles>) {
         let (mut changed, mut rejected) = (false, None);
@@ -79,10 +79,7 @@ impl ObstacleSources {
             if let Some(first) = sources.next() {
                 self.merged = *first;
                 let dropped: u64 = sources
-                    .map(|m| match near {
-                        Some(p) => self.merged.merge_nearest(m, p),
-                        None => self.merged.merge(m),
-                    } as u64)
+                    .map(|m| self.merged.merge_keeping_nearest(m, near) as u64)
                     .sum();
                 if dropped > 0 {
                     self.full_merges += 1;

@@ -2,7 +2,7 @@
 //! message has no room for are counted, not lost without a trace.
 
 use pathwise_shared::config::MAX_OBSTACLES;
-use pathwise_shared::ipc;
+use pathwise_shared::ipc::{self, Ipc, LatestPublisher};
 use pathwise_shared::obstacle_sources::ObstacleSources;
 use pathwise_shared::services::ServiceNames;
 use pathwise_shared::{ObstacleState, ObstacleStates};
@@ -21,14 +21,34 @@ fn people(n: usize, x: f64, stamp_ns: i64) -> ObstacleStates {
     m
 }
 
+/// Both sources' publishers and the merging subscriber under a prefix of this test's own.
+struct Sources {
+    _node: iceoryx2::node::Node<Ipc>,
+    sources: ObstacleSources,
+    bridge: LatestPublisher<ObstacleStates>,
+    external: LatestPublisher<ObstacleStates>,
+}
+
+fn open(test: &str) -> Sources {
+    let names = ServiceNames::new(&format!("pathwise-test-{test}-{}", std::process::id()));
+    let node = ipc::node(test).unwrap();
+    Sources {
+        sources: ObstacleSources::open(&node, &names).unwrap(),
+        bridge: ipc::sole_publisher(&node, &names.obstacles()).unwrap(),
+        external: ipc::sole_publisher(&node, &names.external_obstacles()).unwrap(),
+        _node: node,
+    }
+}
+
 #[test]
 fn obstacles_beyond_what_a_merged_message_holds_are_counted_per_merge() {
-    let names = ServiceNames::new(&format!("pathwise-test-obstacles-{}", std::process::id()));
-    let node = ipc::node("obstacle-sources-test").unwrap();
-    let mut sources = ObstacleSources::open(&node, &names).unwrap();
-    let bridge = ipc::sole_publisher::<ObstacleStates>(&node, &names.obstacles()).unwrap();
-    let external =
-        ipc::sole_publisher::<ObstacleStates>(&node, &names.external_obstacles()).unwrap();
+    // the node bound, not dropped, for as long as its ports are used
+    let Sources {
+        _node,
+        mut sources,
+        bridge,
+        external,
+    } = open("obstacles");
 
     // 10 + 10: the external source's last 4 do not fit
     bridge.send_copy(people(10, 1.0, 1_000)).unwrap();
@@ -54,12 +74,13 @@ fn obstacles_beyond_what_a_merged_message_holds_are_counted_per_merge() {
 
 #[test]
 fn with_the_robot_s_base_given_the_obstacles_left_out_are_the_farthest_from_it() {
-    let names = ServiceNames::new(&format!("pathwise-test-nearest-{}", std::process::id()));
-    let node = ipc::node("obstacle-sources-nearest-test").unwrap();
-    let mut sources = ObstacleSources::open(&node, &names).unwrap();
-    let bridge = ipc::sole_publisher::<ObstacleStates>(&node, &names.obstacles()).unwrap();
-    let external =
-        ipc::sole_publisher::<ObstacleStates>(&node, &names.external_obstacles()).unwrap();
+    // the node bound, not dropped, for as long as its ports are used
+    let Sources {
+        _node,
+        mut sources,
+        bridge,
+        external,
+    } = open("nearest");
 
     // the bridge's ten 20 m away along x, the external ten along the base's side, x = 0.5
     bridge.send_copy(people(10, 20.0, 1_000)).unwrap();

@@ -312,38 +312,30 @@ fn the_success_experiment_runs_on_the_realtime_clock_one_stack_at_a_time() {
             "{report}"
         );
     }
-    // realtime runs share no machine: more than one at a time is refused
-    let o = env.run(
-        &[
-            "experiments",
-            "success",
-            "--clock",
-            "realtime",
-            "--jobs",
-            "2",
-            "--out",
-            out_s,
-        ],
-        Duration::from_secs(30),
-    );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--jobs = 2 with --clock realtime"));
-    // nor is a planner gate, which only the simulated clock has
-    let o = env.run(
-        &[
-            "experiments",
-            "success",
-            "--clock",
-            "realtime",
+    // realtime runs share no machine: more than one at a time is refused; nor is a planner
+    // gate, which only the simulated clock has
+    for (flag, value, refusal) in [
+        ("--jobs", "2", "--jobs = 2 with --clock realtime"),
+        (
             "--sim-rate-hz",
             "100",
-            "--out",
-            out_s,
-        ],
-        Duration::from_secs(30),
-    );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("--sim-rate-hz = 100 with --clock realtime")
-    );
+            "--sim-rate-hz = 100 with --clock realtime",
+        ),
+    ] {
+        let o = env.run(
+            &[
+                "experiments",
+                "success",
+                "--clock",
+                "realtime",
+                flag,
+                value,
+                "--out",
+                out_s,
+            ],
+            Duration::from_secs(30),
+        );
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).contains(refusal));
+    }
 }

@@ -77,8 +77,6 @@ pub fn control_loop<P: Problem>(
         ipc::sole_publisher::<PlannerStats>(&node, &names.planner_stats()).map_err(ipc_err)?;
     let state_sub = ipc::latest_subscriber::<RobotState>(&node, &names.state()).map_err(ipc_err)?;
     let mut obstacle_sources = ObstacleSources::open(&node, names).map_err(ipc_err)?;
-    // the arm's joints of a state, unused: the obstacles are kept nearest the base
-    let mut arm_scratch = [0.0; pathwise_shared::MAX_DOF];
     let mut stale_plans = 0u64;
     let mut stale = false;
     let mut contact_plans = 0u64;
@@ -133,7 +131,7 @@ pub fn control_loop<P: Problem>(
             new_state = true;
         }
         let full_before = obstacle_sources.full_merges;
-        let [x, y, _] = problem.joint_map().split(&state.q, &mut arm_scratch);
+        let [x, y, _] = problem.joint_map().base_pose(&state.q);
         if let (_, Some(r)) = obstacle_sources.poll(Some([x, y])) {
             if obstacle_sources.rejected.is_power_of_two() {
                 tracing::warn!(

@@ -62,6 +62,12 @@ impl JointMap {
         for (i, &j) in self.arm.iter().enumerate() {
             arm_q[i] = q[j];
         }
+        self.base_pose(q)
+    }
+
+    /// The base pose of a measured joint vector: x, y and yaw (zero on a fixed stand).
+    #[inline]
+    pub fn base_pose(&self, q: &[f64]) -> [f64; 3] {
         match self.base {
             Some(b) => [q[b[0]], q[b[1]], q[b[2]]],
             None => [0.0; 3],

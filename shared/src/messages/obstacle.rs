@@ -133,19 +133,16 @@ impl ObstacleStates {
     /// stops ages the whole scene (its stale margin applies). `other`'s obstacles beyond
     /// [`MAX_OBSTACLES`] are dropped; returns how many.
     pub fn merge(&mut self, other: &Self) -> usize {
-        self.merge_keeping(other, None)
+        self.merge_keeping_nearest(other, None)
     }
 
     /// [`Self::merge`], but when the two hold more than [`MAX_OBSTACLES`] the ones left out
-    /// are those farthest from `near` (the robot's base, x and y in the world): ranked by the
-    /// horizontal distance from it to their footprint's bounding circle, so that the robot
-    /// never plans without the obstacle beside it because a far one took its place. The
-    /// kept ones stay in their sources' order. Returns how many were left out.
-    pub fn merge_nearest(&mut self, other: &Self, near: [f64; 2]) -> usize {
-        self.merge_keeping(other, Some(near))
-    }
-
-    fn merge_keeping(&mut self, other: &Self, near: Option<[f64; 2]>) -> usize {
+    /// are those farthest from `near` (the robot's base, x and y in the world; none: `other`'s
+    /// last, as [`Self::merge`]): ranked by the horizontal distance from it to their
+    /// footprint's bounding circle, so that the robot never plans without the obstacle beside
+    /// it because a far one took its place. The kept ones stay in their sources' order.
+    /// Returns how many were left out.
+    pub fn merge_keeping_nearest(&mut self, other: &Self, near: Option<[f64; 2]>) -> usize {
         let (a, b) = (self.header.stamp_ns, other.header.stamp_ns);
         let stamp = a.min(b);
         let back = |from: i64| (stamp - from) as f64 * 1e-9;
@@ -161,17 +158,18 @@ impl ObstacleStates {
         let dropped = total.saturating_sub(MAX_OBSTACLES);
         match near {
             // the farthest first out, ties to the later one
-            Some(p) => {
+            Some(p) if dropped > 0 => {
+                let gap = all.map(|o| o.horizontal_gap(p));
                 for _ in 0..dropped {
-                    let gap = |o: &ObstacleState| o.horizontal_gap(p);
                     let far = (0..total)
                         .filter(|&i| keep[i])
-                        .max_by(|&i, &j| gap(&all[i]).total_cmp(&gap(&all[j])))
+                        .max_by(|&i, &j| gap[i].total_cmp(&gap[j]))
                         .expect("more obstacles than room");
                     keep[far] = false;
                 }
             }
-            None => keep[MAX_OBSTACLES..].fill(false),
+            // none to leave out, or `other`'s last
+            _ => keep[MAX_OBSTACLES..].fill(false),
         }
         self.n = 0;
         for (o, _) in all[..total].iter().zip(keep).filter(|(_, k)| *k) {
