@@ -234,7 +234,7 @@ pub fn run_stack(
             scene.plan(&p);
             plan = Some(p);
         }
-        if let (true, _) = obstacle_sources.poll(None) {
+        if let (true, _) = obstacle_sources.poll(scene.robot_base_xy()) {
             if let Some(o) = obstacle_sources.merged() {
                 scene.obstacles(o);
             }

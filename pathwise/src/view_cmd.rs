@@ -91,7 +91,7 @@ pub fn run(args: &ViewArgs) -> Result<i32, String> {
         if let Some(p) = ipc::take_latest(&plan_sub) {
             scene.plan(&p);
         }
-        if let (true, _) = obstacle_sources.poll(None) {
+        if let (true, _) = obstacle_sources.poll(scene.robot_base_xy()) {
             if let Some(o) = obstacle_sources.merged() {
                 scene.obstacles(o);
             }

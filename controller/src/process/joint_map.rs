@@ -2,7 +2,7 @@
 
 use super::ControllerError;
 use pathwise_shared::config::PathwiseConfig;
-use pathwise_shared::model::{planar_base_joints, RobotDescription, SerialChain};
+use pathwise_shared::model::{planar_base_indices, RobotDescription, SerialChain};
 use std::path::Path;
 
 /// Base (x, y, yaw) and arm joints as indices into the tracker's chain.
@@ -41,12 +41,8 @@ impl JointMap {
                 ))
                 })
         };
-        let base = match planar_base_joints(&tracker) {
-            Some(b) => Some([find(&b[0])?, find(&b[1])?, find(&b[2])?]),
-            None => None,
-        };
         Ok(Self {
-            base,
+            base: planar_base_indices(&tracker),
             arm: arm
                 .joint_names
                 .iter()

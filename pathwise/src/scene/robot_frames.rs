@@ -6,7 +6,9 @@
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
 use pathwise_controller::manipulation::ObjectModel;
 use pathwise_shared::config::{ObjectConfig, PathwiseConfig};
-use pathwise_shared::model::{joint_motion, JointSpec, RobotDescription, SerialChain};
+use pathwise_shared::model::{
+    joint_motion, planar_base_indices, JointSpec, RobotDescription, SerialChain,
+};
 use pathwise_shared::{Plan, MAX_KNOTS};
 
 /// The robot's kinematics for viewers: its description, its chain, and where each joint of the
@@ -19,6 +21,8 @@ pub struct RobotFrames {
     /// For each joint of `desc`, its index in the state's joint vector (None: fixed, or not
     /// on the chain; drawn at zero).
     state_index: Vec<Option<usize>>,
+    /// The planar base's x, y and yaw in the state's joint vector (none: a fixed stand).
+    base: Option<[usize; 3]>,
     /// Scratch for the chain's link poses.
     poses: Vec<Isometry3<f64>>,
     /// Scratch for the integrated joints.
@@ -36,6 +40,7 @@ impl RobotFrames {
         let n = chain.dof();
         Self {
             desc,
+            base: planar_base_indices(&chain),
             chain,
             state_index,
             poses: Vec::new(),
@@ -54,6 +59,19 @@ impl RobotFrames {
     /// The world frame: the chain's root link.
     pub fn root(&self) -> &str {
         &self.chain.root
+    }
+
+    /// The base's x and y at the measured joints `q`, as the planner takes them to keep the
+    /// obstacles nearest the robot ([`pathwise_shared::ObstacleStates::merge_keeping_nearest`]):
+    /// the planar base's joints, zero on a fixed stand or when `q` is too short.
+    pub fn base_xy(&self, q: &[f64]) -> [f64; 2] {
+        match self.base {
+            Some([x, y, _]) => [
+                q.get(x).copied().unwrap_or(0.0),
+                q.get(y).copied().unwrap_or(0.0),
+            ],
+            None => [0.0; 2],
+        }
     }
 
     /// Every joint of the description with its transform (parent link -> child link) at the

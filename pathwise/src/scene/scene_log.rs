@@ -125,6 +125,15 @@ impl SceneLog {
         })
     }
 
+    /// The base's x and y in the newest state logged (none before the first), the point the
+    /// viewers merge the obstacle sources around, as the planner does
+    /// ([`RobotFrames::base_xy`]): a viewer draws the obstacles the planner plans with.
+    pub fn robot_base_xy(&self) -> Option<[f64; 2]> {
+        let s = self.state.as_ref()?;
+        let n = (s.n_dof as usize).min(s.q.len());
+        Some(self.frames.base_xy(&s.q[..n]))
+    }
+
     /// The context the sinks attach to.
     pub fn context(&self) -> &Arc<Context> {
         &self.ctx
@@ -293,5 +302,25 @@ mod tests {
             }
         }
         assert!(checked >= 5, "{checked} references checked");
+    }
+
+    /// The viewers keep the obstacles nearest the base the state puts the robot at, as the
+    /// planner does: the RoyalPanda's planar base joints, not its arm's.
+    #[test]
+    fn the_obstacles_are_merged_around_the_base_of_the_newest_state() {
+        let cfg = PathwiseConfig::default();
+        let mut log = SceneLog::new(
+            RobotFrames::from_config(&cfg).unwrap(),
+            cfg.sim.object.clone(),
+        )
+        .unwrap();
+        assert_eq!(log.robot_base_xy(), None);
+        let mut s = RobotState {
+            n_dof: 10,
+            ..RobotState::default()
+        };
+        s.q[..4].copy_from_slice(&[1.5, -2.0, 0.7, 0.3]);
+        log.state(&s);
+        assert_eq!(log.robot_base_xy(), Some([1.5, -2.0]));
     }
 }

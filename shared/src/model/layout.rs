@@ -86,6 +86,14 @@ pub fn planar_base_joints(chain: &SerialChain) -> Option<[String; 3]> {
     ok.then(|| [x.name.clone(), y.name.clone(), yaw.name.clone()])
 }
 
+/// Where the planar base's joints ([`planar_base_joints`]) sit in `chain`'s joint vector: the
+/// indices of x, y and yaw in a measured state's `q` (none: no planar base, a fixed stand).
+pub fn planar_base_indices(chain: &SerialChain) -> Option<[usize; 3]> {
+    let names = planar_base_joints(chain)?;
+    let at = |name: &str| chain.joint_names.iter().position(|j| j == name);
+    Some([at(&names[0])?, at(&names[1])?, at(&names[2])?])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -99,7 +107,9 @@ mod tests {
             planar_base_joints(&chain).unwrap(),
             ["base_x", "base_y", "base_yaw"]
         );
+        assert_eq!(planar_base_indices(&chain), Some([0, 1, 2]));
         let arm = SerialChain::new(&d, Some("panda_link0"), "hand_tip").unwrap();
         assert!(planar_base_joints(&arm).is_none());
+        assert!(planar_base_indices(&arm).is_none());
     }
 }

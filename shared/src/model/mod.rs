@@ -14,7 +14,7 @@ pub use description::{
     RobotDescription,
 };
 pub use error::ModelError;
-pub use layout::planar_base_joints;
+pub use layout::{planar_base_indices, planar_base_joints};
 
 /// The RoyalPanda description shipped with pathwise (holonomic base, Franka Panda, hook finger).
 pub const ROYAL_PANDA_URDF: &str = include_str!("../../robots/royal_panda.urdf");
