@@ -5,6 +5,7 @@ mod contact_start;
 pub(crate) mod geometry;
 mod hand;
 mod hand_colliders;
+mod jammed_contacts;
 mod object_model;
 mod oriented_box;
 mod phase_switch;

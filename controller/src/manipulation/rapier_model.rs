@@ -7,15 +7,15 @@
 //! plans do not depend on the thread count; `tests/rapier_plans.rs`).
 //!
 //! Unlike the reduced model, this one is not allocation-free, and a world kept per worker would not
-//! make it so: rapier allocates inside its own step (a counting allocator), 17.7 times a step over
-//! the 66 steps of a pull on the door's bar, and 8 times a step in a world kept for 335 steps with
-//! the hand away from the object; the copy of the start world adds about 90 a rollout. Nor would it
-//! buy speed: in the same pull (callgrind) a step costs about 66 000 instructions, 61 000 of them
-//! in rapier's pipeline and 49 000 of those in its constraint solver, while the copy costs 39 000 a
-//! rollout, under 1 % of a 67-step rollout. rapier's own stage times are summed per model
+//! make it so: rapier allocates inside its own step. Nor would it buy speed: rapier's step is
+//! 14.3 ms of the rollout stage's 15.6 ms an iteration (`bench rollouts --model rapier`, 20 x 67,
+//! both threads' time), the copy of the start world within the rest. Contacts that jam are taken
+//! out of rapier's solver and counted as blocked ([`JammedContacts`]). rapier's own stage times
+//! are summed per model
 //! ([`RapierManipulation::take_stage_times`]) when built with the `rapier-profiler` feature.
 
 use super::hand_colliders::hand_collider_builders;
+use super::jammed_contacts::JammedContacts;
 use super::rapier_stages::RapierStageTimes;
 use super::reduced::{ManipulationState, ReducedManipulation};
 use crate::kinematic::Frame;
@@ -39,6 +39,7 @@ pub struct RapierManipulation {
     tip_to_hand: Frame,
     key: [f64; 5],
     stages: RapierStageTimes,
+    jammed: JammedContacts,
 }
 
 impl Clone for RapierManipulation {
@@ -58,6 +59,7 @@ impl Clone for RapierManipulation {
             tip_to_hand: self.tip_to_hand,
             key: [f64::NAN; 5],
             stages: RapierStageTimes::default(),
+            jammed: JammedContacts::new(self.reduced.object.clone(), self.hand),
         }
     }
 }
@@ -122,6 +124,7 @@ impl RapierManipulation {
                 .friction(cfg.sim.hand_friction as f32)
                 .friction_combine_rule(CoefficientCombineRule::Min)
                 .collision_groups(groups)
+                .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
                 .active_collision_types(
                     ActiveCollisionTypes::default() | ActiveCollisionTypes::KINEMATIC_FIXED,
                 );
@@ -146,6 +149,7 @@ impl RapierManipulation {
             tip_to_hand: Frame::from_isometry(&tip_from_hand),
             key: [f64::NAN; 5],
             stages: RapierStageTimes::default(),
+            jammed: JammedContacts::new(reduced.object.clone(), hand),
         })
     }
 
@@ -220,7 +224,8 @@ impl Dynamics for RapierManipulation {
         }
         w.wake_up(self.hand, true);
         self.object.apply_passive_forces(w);
-        w.step();
+        w.step_with_events(&self.jammed, &());
+        let jammed = self.jammed.take_deepest();
         self.stages.add_step(&w.physics_pipeline.counters);
         let (q, qd) = self.object.read(w);
         let mut deepest = f64::NEG_INFINITY;
@@ -240,7 +245,7 @@ impl Dynamics for RapierManipulation {
         s.blocked = if at_limit {
             deepest.max(0.0)
         } else {
-            (deepest - 0.005).max(0.0)
+            (deepest - 0.005).max(jammed)
         };
         s.step += 1;
         s.base_collision = self.reduced.base_collision(s);

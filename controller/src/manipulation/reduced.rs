@@ -117,7 +117,7 @@ pub struct ReducedManipulation {
 /// the object to swing a long way for a little depth (depth / (n . J)): with the old bound
 /// (n . J < 0.001) the model moved a closed shelf door by up to a radian in one step for 7 mm
 /// on its edge. A real contact that steep jams: it counts as blocked.
-const WEDGE_COS: f64 = 0.2;
+pub(crate) const WEDGE_COS: f64 = 0.2;
 
 /// Contacts a step can meet: per hand capsule, the handle, the panel at both ends and at the
 /// core's nearest point.

@@ -1,0 +1,72 @@
+//! The rapier rollout model's hand contacts that jam: a contact whose normal lies nearly
+//! across its point's path (|n . J| below [`WEDGE_COS`] of |J|, the reduced model's rule) can
+//! move the object only by turning it fast for a little depth (depth / (n . J)), and the
+//! kinematic hand, which nothing stops, presses on regardless. rapier solves that contact
+//! exactly so: the hook of a hand sliding 1.5 mm a step along the dishwasher flap's bar into
+//! a standoff (a face normal along the hinge) flung the flap from 0.30 rad to 1068 rad in one
+//! step, then against its stop at 1.62. Samples that did so found the flap at its target, and
+//! the planner steered the world's hand into a standoff, where the world's finite-force arm
+//! only jams. The hook takes such contacts out of the solver and reports their depth, which
+//! the model counts as blocked, as the reduced model does.
+
+use super::geometry::{dot, norm};
+use super::object_model::ObjectModel;
+use super::reduced::WEDGE_COS;
+use rapier3d::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The physics hook: jammed hand contacts out of the solver, their deepest penetration kept.
+pub(crate) struct JammedContacts {
+    /// The object, whose point Jacobian gives each contact point's path.
+    pub object: ObjectModel,
+    /// The hand's body.
+    pub hand: RigidBodyHandle,
+    /// Deepest penetration of a jammed contact since [`Self::take_deepest`] (the bits of a
+    /// non-negative f64, which order as the numbers do).
+    deepest: AtomicU64,
+}
+
+impl JammedContacts {
+    /// The hook for `object` and the hand's body `hand`.
+    pub fn new(object: ObjectModel, hand: RigidBodyHandle) -> Self {
+        Self {
+            object,
+            hand,
+            deepest: AtomicU64::new(0),
+        }
+    }
+
+    /// The deepest penetration (m; 0: none) of a contact taken out since the last call.
+    pub fn take_deepest(&self) -> f64 {
+        f64::from_bits(self.deepest.swap(0, Ordering::Relaxed))
+    }
+}
+
+impl PhysicsHooks for JammedContacts {
+    fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
+        let hand_first = context.rigid_body1 == Some(self.hand);
+        if !hand_first && context.rigid_body2 != Some(self.hand) {
+            return;
+        }
+        let Some(m) = context.rigid_mut() else {
+            return;
+        };
+        let n = [m.normal.x as f64, m.normal.y as f64, m.normal.z as f64];
+        let mut deepest: f64 = 0.0;
+        m.solver_contacts.retain(|c| {
+            // the anchors are world points inside the hook; the object's side is the other's
+            let p = if hand_first { c.anchor2 } else { c.anchor1 };
+            let j = self
+                .object
+                .point_jacobian([p.x as f64, p.y as f64, p.z as f64]);
+            let jammed = dot(n, j).abs() < WEDGE_COS * norm(j).max(1e-3);
+            if jammed {
+                deepest = deepest.max(-c.dist as f64);
+            }
+            !jammed
+        });
+        if deepest > 0.0 {
+            self.deepest.fetch_max(deepest.to_bits(), Ordering::Relaxed);
+        }
+    }
+}
