@@ -18,15 +18,20 @@ pub enum ClockMode {
 impl std::str::FromStr for ClockMode {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "sim" => Ok(Self::Sim),
-            "realtime" => Ok(Self::Realtime),
-            other => Err(format!("clock '{other}' is not one of: sim, realtime")),
-        }
+        Self::ALL
+            .into_iter()
+            .find(|m| m.as_str() == s)
+            .ok_or_else(|| {
+                let names: Vec<_> = Self::ALL.iter().map(|m| m.as_str()).collect();
+                format!("clock '{s}' is not one of: {}", names.join(", "))
+            })
     }
 }
 
 impl ClockMode {
+    /// Every mode, in the order the error of [`str::parse`] lists them.
+    pub const ALL: [ClockMode; 2] = [Self::Sim, Self::Realtime];
+
     /// Name as used in configuration and reports.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -88,5 +93,21 @@ pub fn sleep_until_ns(deadline_ns: i64) {
         if rc != libc::EINTR {
             break;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_clock_parses_from_its_name_and_a_wrong_one_is_told_the_names() {
+        for m in ClockMode::ALL {
+            assert_eq!(m.as_str().parse::<ClockMode>(), Ok(m));
+        }
+        assert_eq!(
+            "wall".parse::<ClockMode>(),
+            Err("clock 'wall' is not one of: sim, realtime".to_string())
+        );
     }
 }
