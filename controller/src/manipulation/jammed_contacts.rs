@@ -1,5 +1,5 @@
 //! The rapier rollout model's hand contacts that jam: a contact whose normal lies nearly
-//! across its point's path (|n . J| below [`WEDGE_COS`] of |J|, the reduced model's rule) can
+//! across its point's path (|n . J| below a fifth of |J|, the reduced model's rule, [`jams`]) can
 //! move the object only by turning it fast for a little depth (depth / (n . J)), and the
 //! kinematic hand, which nothing stops, presses on regardless. rapier solves that contact
 //! exactly so: the hook of a hand sliding 1.5 mm a step along the dishwasher flap's bar into
@@ -9,18 +9,18 @@
 //! only jams. The hook takes such contacts out of the solver and reports their depth, which
 //! the model counts as blocked, as the reduced model does.
 
-use super::geometry::{dot, norm};
+use super::geometry::dot;
 use super::object_model::ObjectModel;
-use super::reduced::WEDGE_COS;
+use super::reduced::jams;
 use rapier3d::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The physics hook: jammed hand contacts out of the solver, their deepest penetration kept.
 pub(crate) struct JammedContacts {
     /// The object, whose point Jacobian gives each contact point's path.
-    pub object: ObjectModel,
+    object: ObjectModel,
     /// The hand's body.
-    pub hand: RigidBodyHandle,
+    hand: RigidBodyHandle,
     /// Deepest penetration of a jammed contact since [`Self::take_deepest`] (the bits of a
     /// non-negative f64, which order as the numbers do).
     deepest: AtomicU64,
@@ -59,7 +59,7 @@ impl PhysicsHooks for JammedContacts {
             let j = self
                 .object
                 .point_jacobian([p.x as f64, p.y as f64, p.z as f64]);
-            let jammed = dot(n, j).abs() < WEDGE_COS * norm(j).max(1e-3);
+            let jammed = jams(dot(n, j), j);
             if jammed {
                 deepest = deepest.max(-c.dist as f64);
             }

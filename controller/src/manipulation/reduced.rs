@@ -116,8 +116,16 @@ pub struct ReducedManipulation {
 /// hand sphere against the panel's edge face, a finger pressing along the bar — would need
 /// the object to swing a long way for a little depth (depth / (n . J)): with the old bound
 /// (n . J < 0.001) the model moved a closed shelf door by up to a radian in one step for 7 mm
-/// on its edge. A real contact that steep jams: it counts as blocked.
-pub(crate) const WEDGE_COS: f64 = 0.2;
+/// on its edge. A real contact that steep jams: it counts as blocked ([`jams`]).
+const WEDGE_COS: f64 = 0.2;
+
+/// Whether a contact whose normal's share of its point's path `j` is `n_dot_j` (n . J) jams:
+/// its normal lies nearly across the path ([`WEDGE_COS`]). The reduced model's contacts and
+/// the rapier model's (`JammedContacts`) follow this one rule.
+#[inline]
+pub(crate) fn jams(n_dot_j: f64, j: V3) -> bool {
+    n_dot_j.abs() < WEDGE_COS * norm(j).max(1e-3)
+}
 
 /// Contacts a step can meet: per hand capsule, the handle, the panel at both ends and at the
 /// core's nearest point.
@@ -256,7 +264,7 @@ impl ReducedManipulation {
                     n_seen += 1;
                 }
                 let left = c.depth - a * dq_total;
-                if a.abs() < WEDGE_COS * norm(j).max(1e-3) || left <= 0.0 {
+                if jams(a, j) || left <= 0.0 {
                     return;
                 }
                 let want = (q + dq_total + left / a).clamp(object.limits[0], object.limits[1]);
