@@ -18,7 +18,10 @@ macro_rules! test_env {
     };
 }
 
-/// A unique service prefix and scratch folder for one test.
+/// A unique service prefix and scratch folder for one test. The folder (reports, run logs)
+/// is removed when a passing test drops its environment and kept when the test fails, so a
+/// failure's logs stay for reading and repeated runs do not fill the temporary folder; set
+/// `PATHWISE_KEEP_TEST_DIRS=1` to keep every test's folder.
 pub struct TestEnv {
     /// Service prefix.
     pub prefix: String,
@@ -120,6 +123,17 @@ impl TestEnv {
     /// Path of a file in the scratch folder.
     pub fn path(&self, name: &str) -> PathBuf {
         self.dir.join(name)
+    }
+}
+
+impl Drop for TestEnv {
+    fn drop(&mut self) {
+        if std::thread::panicking() || std::env::var_os("PATHWISE_KEEP_TEST_DIRS").is_some() {
+            eprintln!("test folder kept: {}", self.dir.display());
+            return;
+        }
+        // a process the test left running may still write there: best effort
+        let _ = std::fs::remove_dir_all(&self.dir);
     }
 }
 
