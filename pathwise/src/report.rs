@@ -57,6 +57,7 @@ pub fn build(
             "rejections": t.rejections,
             "safe_stops": t.safe_stops,
             "world_changes": t.world_changes,
+            "named_plans_missed": t.named_plans_missed,
             "max_motion_without_plan_ms": t.max_motion_without_plan_ms,
             "max_velocity_ratio": t.max_velocity_ratio,
             "stats_available": o.tracker.is_some(),

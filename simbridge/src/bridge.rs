@@ -160,6 +160,8 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
         .filter(|_| clock == ClockMode::Sim)
         .map(|g| (g * 1e9).round() as i64);
     let mut newest_plan_due: Option<i64> = None;
+    // the newest plan received, named in every state so the tracker answers it with that one
+    let mut newest_plan = Header::default();
     let mut planner_present = false;
     let stop = pathwise_shared::rt::termination_flag();
     let producer = ipc::new_producer_id();
@@ -223,6 +225,8 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
         state.watchdog_stops = summary.watchdog_stops as u32;
         state.pid = std::process::id();
         state.started_wall_ns = pathwise_shared::clock::process_started_ns();
+        state.plan_lockstep = u32::from(gate_ns.is_some());
+        state.plan = newest_plan;
         state.wall_ns = monotonic_ns();
         let _ = state_pub.send_copy(state);
         let run_s = summary.steps as f64 * cfg.sim.dt;
@@ -335,6 +339,7 @@ pub fn run(args: &SimbridgeArgs) -> Result<BridgeSummary, SimbridgeError> {
             let mut gate_polls = 0u32;
             loop {
                 if let Some(p) = ipc::take_latest(&plan_sub) {
+                    newest_plan = p.header;
                     // the clock may run to the time the planner says its next plan is due
                     // (a slowed planner says later), else one gate period past this plan
                     let due = if p.next_plan_ns > p.header.stamp_ns {

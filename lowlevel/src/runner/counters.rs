@@ -41,6 +41,9 @@ pub struct LoopCounters {
     pub max_motion_without_plan_ns: AtomicI64,
     /// Rejected plans per reason, indexed by [`rejection_code`].
     pub rejections_by_reason: [AtomicU64; REJECTION_REASONS],
+    /// States of plan lock-step answered without the plan they name, which did not come in
+    /// time (a tracker restarted after it was sent).
+    pub named_plans_missed: AtomicU64,
 }
 
 /// Number of rejection discriminants (0 = none, 1..=8 the reasons of [`rejection_name`]).
@@ -60,6 +63,7 @@ impl Default for LoopCounters {
             last_rejection: AtomicU32::new(0),
             safe_stops: AtomicU64::new(0),
             world_changes: AtomicU64::new(0),
+            named_plans_missed: AtomicU64::new(0),
             clock_ns: AtomicI64::new(0),
             max_velocity_ratio_bits: AtomicU64::new(0f64.to_bits()),
             in_safe_stop: AtomicBool::new(true),
@@ -120,6 +124,10 @@ pub struct TrackerSummary {
     /// acted on.
     #[serde(default)]
     pub world_changes: u64,
+    /// Simulated clock in plan lock-step: states answered without the plan they name (it did
+    /// not come within 50 ms of wall time).
+    #[serde(default)]
+    pub named_plans_missed: u64,
     /// Largest |command| / limit.
     pub max_velocity_ratio: f64,
     /// State IPC latency (us).
@@ -177,6 +185,7 @@ impl LoopCounters {
             rejected_plans: self.rejected_plans.load(Ordering::Relaxed),
             safe_stops: self.safe_stops.load(Ordering::Relaxed),
             world_changes: self.world_changes.load(Ordering::Relaxed),
+            named_plans_missed: self.named_plans_missed.load(Ordering::Relaxed),
             max_velocity_ratio: f64::from_bits(
                 self.max_velocity_ratio_bits.load(Ordering::Relaxed),
             ),

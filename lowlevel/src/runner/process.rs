@@ -65,6 +65,9 @@ const SIM_POLL: Duration = Duration::from_micros(15);
 /// Poll interval once no state has come for [`SIM_IDLE_AFTER_NS`] (the clock is held, e.g. by
 /// the planner): polling less leaves the cores to the planner.
 const SIM_IDLE_POLL: Duration = Duration::from_micros(200);
+/// Wall time the simulated-clock loop waits for the plan a state names before answering it
+/// without (a tracker restarted after the plan was sent never gets it).
+const NAMED_PLAN_WAIT_NS: i64 = 50_000_000;
 /// Wall time without a state after which the loop polls at [`SIM_IDLE_POLL`].
 const SIM_IDLE_AFTER_NS: i64 = 500_000;
 
@@ -82,7 +85,10 @@ pub struct TrackerLoop {
     state_wall_ns: i64,
     command: Command,
     state_max_age_ns: i64,
+    /// The newest plan received.
     plan: Plan,
+    /// Whether [`Self::plan`] is yet to be offered to the tracker.
+    plan_pending: bool,
     /// Clock time of the last accepted plan (or of the first tick, before any plan).
     last_plan_ns: Option<i64>,
     /// Publication wall time of the recent states, by sequence number (ring), to measure the
@@ -123,19 +129,46 @@ impl TrackerLoop {
             command: Command::default(),
             state_max_age_ns,
             plan: Plan::default(),
+            plan_pending: false,
             last_plan_ns: None,
             state_wall: Box::new([(0, 0); STATE_RING]),
             pending_latency_from: None,
         })
     }
 
-    fn take_plan(&mut self, now_ns: i64) {
-        let mut got = false;
+    /// Receives plans; the newest is kept as [`Self::plan`] until offered.
+    fn receive_plans(&mut self) {
         while let Ok(Some(sample)) = self.plan_sub.receive() {
             self.plan = *sample.payload();
-            got = true;
+            self.plan_pending = true;
         }
-        if got {
+    }
+
+    /// Whether the plan the state in hand names (`RobotState::plan`, in plan lock-step) has
+    /// come, or a newer one of its planner: none is worth waiting for then.
+    fn named_plan_here(&self) -> bool {
+        let (have, named) = (&self.plan.header, &self.state.plan);
+        named.seq == 0
+            || have == named
+            || (have.producer_id == named.producer_id && have.seq > named.seq)
+    }
+
+    /// Offers the newest plan received to the tracker. In plan lock-step (the simulated clock
+    /// with the planner gate) only the plan the state names: the bridge publishes a state to
+    /// the planner and the tracker at once and holds the clock until the plan of it is out,
+    /// so that plan can reach the tracker before or after its answer to the state, as the
+    /// scheduler has it; taking whichever it had, two runs of one seed would part within 0.1 s
+    /// simulated (docs/real-time.md, `tests/tests/one_seed_gave_two_runs_on_the_simulated_clock.rs`). Otherwise (the
+    /// realtime clock, a hardware bridge) the newest, as it comes.
+    fn take_plan(&mut self, now_ns: i64) {
+        self.receive_plans();
+        let offer = if self.state.plan_lockstep != 0 {
+            self.plan.header == self.state.plan && self.state.plan.seq != 0
+        } else {
+            true
+        };
+        if self.plan_pending && offer {
+            self.plan_pending = false;
             match self.tracker.offer_plan(&self.plan, now_ns) {
                 Ok(()) => {
                     self.last_plan_ns = Some(now_ns);
@@ -216,6 +249,21 @@ impl TrackerLoop {
                     .state_ipc_us
                     .record((wall - s.wall_ns) as f64 * 1e-3);
                 let now = s.header.stamp_ns;
+                if s.plan_lockstep != 0 {
+                    // the plan the state names was sent before it: it is here, or on its way
+                    // from a planner the scheduler paused mid-send
+                    let deadline = wall + NAMED_PLAN_WAIT_NS;
+                    self.receive_plans();
+                    while !self.named_plan_here() && monotonic_ns() < deadline {
+                        std::thread::sleep(SIM_POLL);
+                        self.receive_plans();
+                    }
+                    if !self.named_plan_here() {
+                        self.counters
+                            .named_plans_missed
+                            .fetch_add(1, Ordering::Relaxed);
+                    }
+                }
                 self.tick_and_publish(now, true);
                 let done = monotonic_ns();
                 self.counters.compute_us.record((done - wall) as f64 * 1e-3);

@@ -9,7 +9,7 @@ pub const MAX_OBJECT_DOF: usize = 2;
 /// In simulated-clock mode `header.stamp_ns` *is* the clock: every other process follows it.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("pathwise::RobotState::v2")]
+#[type_name("pathwise::RobotState::v3")]
 pub struct RobotState {
     /// Producer, sequence number, and the time the state was measured.
     pub header: Header,
@@ -39,6 +39,14 @@ pub struct RobotState {
     pub pid: u32,
     /// CLOCK_MONOTONIC time the bridge process started (ns).
     pub started_wall_ns: i64,
+    /// 1 when the bridge holds the simulated clock for the planner's plans (`simbridge
+    /// --planner-gate`): the tracker answers this state with the plan [`Self::plan`] names,
+    /// whichever of the two reached it first; 0 (the realtime clock, a hardware bridge):
+    /// with the newest plan it has.
+    pub plan_lockstep: u32,
+    /// With [`Self::plan_lockstep`]: the header of the newest plan the bridge had received
+    /// when it published this state (all zero: none yet).
+    pub plan: Header,
 }
 
 impl Default for RobotState {
@@ -58,6 +66,8 @@ impl Default for RobotState {
             watchdog_stops: 0,
             pid: 0,
             started_wall_ns: 0,
+            plan_lockstep: 0,
+            plan: Header::default(),
         }
     }
 }
