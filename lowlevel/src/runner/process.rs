@@ -153,21 +153,35 @@ impl TrackerLoop {
             || (have.producer_id == named.producer_id && have.seq > named.seq)
     }
 
+    /// Receives plans until the one the state in hand names is here or the wall clock passes
+    /// `deadline_ns`, counting a state left without it. The plan was sent before the state:
+    /// it is here, or on its way from a planner the scheduler paused mid-send.
+    fn wait_for_named_plan(&mut self, deadline_ns: i64) {
+        self.receive_plans();
+        while !self.named_plan_here() && monotonic_ns() < deadline_ns {
+            std::thread::sleep(SIM_POLL);
+            self.receive_plans();
+        }
+        if !self.named_plan_here() {
+            self.counters
+                .named_plans_missed
+                .fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
     /// Offers the newest plan received to the tracker. In plan lock-step (the simulated clock
     /// with the planner gate) only the plan the state names: the bridge publishes a state to
     /// the planner and the tracker at once and holds the clock until the plan of it is out,
     /// so that plan can reach the tracker before or after its answer to the state, as the
     /// scheduler has it; taking whichever it had, two runs of one seed would part within 0.1 s
-    /// simulated (docs/real-time.md, `tests/tests/one_seed_gave_two_runs_on_the_simulated_clock.rs`). Otherwise (the
+    /// simulated (docs/real-time.md,
+    /// `tests/tests/one_seed_gave_two_runs_on_the_simulated_clock.rs`). Otherwise (the
     /// realtime clock, a hardware bridge) the newest, as it comes.
     fn take_plan(&mut self, now_ns: i64) {
         self.receive_plans();
-        let offer = if self.state.plan_lockstep != 0 {
-            self.plan.header == self.state.plan && self.state.plan.seq != 0
-        } else {
-            true
-        };
-        if self.plan_pending && offer {
+        // a received plan's seq is never 0, so a state naming none offers none
+        let named = self.state.plan_lockstep == 0 || self.plan.header == self.state.plan;
+        if self.plan_pending && named {
             self.plan_pending = false;
             match self.tracker.offer_plan(&self.plan, now_ns) {
                 Ok(()) => {
@@ -250,19 +264,7 @@ impl TrackerLoop {
                     .record((wall - s.wall_ns) as f64 * 1e-3);
                 let now = s.header.stamp_ns;
                 if s.plan_lockstep != 0 {
-                    // the plan the state names was sent before it: it is here, or on its way
-                    // from a planner the scheduler paused mid-send
-                    let deadline = wall + NAMED_PLAN_WAIT_NS;
-                    self.receive_plans();
-                    while !self.named_plan_here() && monotonic_ns() < deadline {
-                        std::thread::sleep(SIM_POLL);
-                        self.receive_plans();
-                    }
-                    if !self.named_plan_here() {
-                        self.counters
-                            .named_plans_missed
-                            .fetch_add(1, Ordering::Relaxed);
-                    }
+                    self.wait_for_named_plan(wall + NAMED_PLAN_WAIT_NS);
                 }
                 self.tick_and_publish(now, true);
                 let done = monotonic_ns();
