@@ -174,9 +174,8 @@ impl TrackerLoop {
     /// the planner and the tracker at once and holds the clock until the plan of it is out,
     /// so that plan can reach the tracker before or after its answer to the state, as the
     /// scheduler has it; taking whichever it had, two runs of one seed would part within 0.1 s
-    /// simulated (docs/real-time.md,
-    /// `tests/tests/one_seed_gave_two_runs_on_the_simulated_clock.rs`). Otherwise (the
-    /// realtime clock, a hardware bridge) the newest, as it comes.
+    /// simulated (docs/real-time.md). Otherwise (the realtime clock, a hardware bridge) the
+    /// newest, as it comes.
     fn take_plan(&mut self, now_ns: i64) {
         self.receive_plans();
         // a received plan's seq is never 0, so a state naming none offers none
