@@ -83,6 +83,7 @@ pub fn build(
         "ipc": {
             "state_to_lowlevel_us": {"p50": t.state_to_lowlevel_us.p50, "p99": t.state_to_lowlevel_us.p99},
             "state_to_command_via_plan_us": t.state_to_command_us,
+            "states_missed_by_launcher": o.states_missed,
             "leftover_services": o.leftover_services,
         },
         "processes": o.roles.iter().map(|(name, pid, code, restarts, killed)| json!({

@@ -80,6 +80,10 @@ pub struct StackOutcome {
     pub hw_bridge: Option<pathwise_hwbridge::bridge_loop::HwbridgeSummary>,
     /// Plans seen by the launcher and their distinct producers.
     pub plans_seen: u64,
+    /// States of the bridge the launcher never saw: more came while it was held up than its
+    /// subscriber keeps ([`ipc::STATE_ORDERED_DEPTH`]); the run was judged and recorded
+    /// without them.
+    pub states_missed: u64,
     /// The run's MCAP recording and the messages in it.
     pub recording: (PathBuf, u64),
     /// Faults as injected.
@@ -164,8 +168,10 @@ pub fn run_stack(
     }
     let names = ServiceNames::new(&o.prefix);
     let node = ipc::node("launcher").map_err(|e| e.to_string())?;
+    // every state, in order: the run is judged and recorded from the bridge's timeline, not
+    // from whichever states this loop happened to wake up to
     let state_sub: LatestSubscriber<RobotState> =
-        ipc::latest_subscriber(&node, &names.state()).map_err(|e| e.to_string())?;
+        ipc::ordered_state_subscriber(&node, &names.state()).map_err(|e| e.to_string())?;
     let plan_sub: LatestSubscriber<Plan> =
         ipc::latest_subscriber(&node, &names.plan()).map_err(|e| e.to_string())?;
     let cmd_sub: LatestSubscriber<Command> =
@@ -206,6 +212,7 @@ pub fn run_stack(
     let mut t_s = 0.0;
     let mut plan: Option<Plan> = None;
     let mut plans_seen = 0u64;
+    let mut states_missed = 0u64;
     let mut stats = TrackerStats::default();
     let mut unexpected = Vec::new();
     let mut timed_out = false;
@@ -251,13 +258,22 @@ pub fn run_stack(
                 scene.planner_stats(&s);
             }
         }
-        if let Some(s) = ipc::take_latest(&state_sub) {
-            if s.header != last_header {
-                last_header = s.header;
-                let t = *t0.get_or_insert(s.header.stamp_ns);
-                t_s = (s.header.stamp_ns - t) as f64 * 1e-9;
-                scene.state(&s);
-                observer.observe(t_s, &s, plan.as_ref());
+        while let Some(s) = ipc::take_next(&state_sub) {
+            if s.header == last_header {
+                continue;
+            }
+            if s.header.producer_id == last_header.producer_id && s.header.seq > last_header.seq + 1
+            {
+                states_missed += s.header.seq - last_header.seq - 1;
+            }
+            last_header = s.header;
+            let t = *t0.get_or_insert(s.header.stamp_ns);
+            t_s = (s.header.stamp_ns - t) as f64 * 1e-9;
+            scene.state(&s);
+            observer.observe(t_s, &s, plan.as_ref());
+            if observer.done() {
+                // judged on this state: what follows is not part of the run
+                break;
             }
         }
         observer.poll();
@@ -394,6 +410,7 @@ pub fn run_stack(
             .filter(|_| bridge_name == "hwbridge")
             .and_then(|t| serde_json::from_str(&t).ok()),
         plans_seen,
+        states_missed,
         recording,
         faults: o.faults.clone(),
         interrupted: interrupted.load(Ordering::Relaxed),

@@ -1,5 +1,7 @@
 //! iceoryx2 ports with the stack's newest-value semantics: history 1, subscriber buffer 1,
-//! safe overflow. A sample that arrives while an older one is unread replaces it.
+//! safe overflow. A sample that arrives while an older one is unread replaces it. The one
+//! exception is a reader of the bridge's states that must see every one of them, in order
+//! ([`ordered_state_subscriber`]): the launcher, which judges a run and records it.
 
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
@@ -57,6 +59,24 @@ const MAX_SUBSCRIBERS: usize = 16;
 /// Nodes a service accepts.
 const MAX_NODES: usize = 32;
 
+/// States an [`ordered_state_subscriber`] holds unread. On the simulated clock the bridge
+/// publishes as fast as the planner lets it, up to about 2.5 states per wall millisecond with
+/// the reduced model, so 512 cover a reader held up for some 200 ms; beyond that the oldest are
+/// lost, and the reader can count them by their sequence numbers. The state service's data
+/// segment grows with it (16 subscribers x 514 samples of 512 bytes and their headers, some
+/// 4 MB).
+pub const STATE_ORDERED_DEPTH: usize = 512;
+
+/// The largest buffer a subscriber of `T` may ask for: [`STATE_ORDERED_DEPTH`] for the states,
+/// 1 for every other service.
+fn subscriber_max_buffer<T: 'static>() -> usize {
+    if std::any::TypeId::of::<T>() == std::any::TypeId::of::<crate::messages::RobotState>() {
+        STATE_ORDERED_DEPTH
+    } else {
+        1
+    }
+}
+
 /// A node that leaves signal handling to the process (pathwise installs its own handlers).
 pub fn node(name: &str) -> Result<Node<Ipc>, IpcError> {
     let err = |e: &dyn Debug| IpcError::Node {
@@ -104,7 +124,7 @@ fn service<T: ZeroCopySend + Debug + Copy + 'static>(
     node.service_builder(&service_name)
         .publish_subscribe::<T>()
         .history_size(1)
-        .subscriber_max_buffer_size(1)
+        .subscriber_max_buffer_size(subscriber_max_buffer::<T>())
         .enable_safe_overflow(true)
         .max_publishers(max_publishers)
         .max_subscribers(MAX_SUBSCRIBERS)
@@ -150,11 +170,37 @@ fn subscriber_among<T: ZeroCopySend + Debug + Copy + 'static>(
     let factory = service::<T>(node, name, max_publishers)?;
     factory
         .subscriber_builder()
+        .buffer_size(1)
         .create()
         .map_err(|e| IpcError::Port {
             service: name.to_string(),
             reason: format!("{e:?}"),
         })
+}
+
+/// A subscriber of the bridge's states on `name` that keeps up to [`STATE_ORDERED_DEPTH`] of
+/// them unread, for a reader that takes every state in order ([`take_next`]).
+pub fn ordered_state_subscriber(
+    node: &Node<Ipc>,
+    name: &str,
+) -> Result<LatestSubscriber<crate::messages::RobotState>, IpcError> {
+    let factory = service::<crate::messages::RobotState>(node, name, 1)?;
+    factory
+        .subscriber_builder()
+        .buffer_size(STATE_ORDERED_DEPTH)
+        .create()
+        .map_err(|e| IpcError::Port {
+            service: name.to_string(),
+            reason: format!("{e:?}"),
+        })
+}
+
+/// Takes the oldest unread sample, if any.
+pub fn take_next<T: ZeroCopySend + Debug + Copy + 'static>(sub: &LatestSubscriber<T>) -> Option<T> {
+    match sub.receive() {
+        Ok(Some(sample)) => Some(*sample.payload()),
+        _ => None,
+    }
 }
 
 /// Takes the newest sample, if any arrived since the last call (drains older ones).
