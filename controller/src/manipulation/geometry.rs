@@ -153,6 +153,29 @@ pub struct ContactPoint {
     pub point: V3,
 }
 
+/// [`capsule_capsule`], a gap answered by its depth alone (the normal zero), as the reduced
+/// model's contacts are: no division where the capsules do not touch, which in a rollout is
+/// most of the time.
+#[inline]
+pub(crate) fn capsule_capsule_or_gap(hand: &Capsule, object: &Capsule) -> ContactPoint {
+    let (ph, po) = closest_points_segments(hand.a, hand.b, object.a, object.b);
+    let d = sub(po, ph);
+    let dist = norm(d);
+    let depth = hand.radius + object.radius - dist;
+    let normal = if depth <= 0.0 {
+        [0.0; 3]
+    } else if dist > 1e-9 {
+        scale(d, 1.0 / dist)
+    } else {
+        [1.0, 0.0, 0.0]
+    };
+    ContactPoint {
+        depth,
+        normal,
+        point: po,
+    }
+}
+
 /// Capsule-capsule contact.
 #[inline]
 pub fn capsule_capsule(hand: &Capsule, object: &Capsule) -> ContactPoint {

@@ -144,6 +144,23 @@ impl OrientedBox {
         self.signed_distance_local(self.in_box_axes(sub(p, self.centre)))
     }
 
+    /// How deep a sphere at `p` with `radius` reaches into the box (m; 0: clear): the radius
+    /// less [`Self::signed_distance`], at least 0. A sphere clear of the box by more than a
+    /// rounding's worth is answered without the square root (the wrist's ends, checked every
+    /// rollout step, are mostly clear).
+    #[inline]
+    pub fn sphere_depth(&self, p: V3, radius: f64) -> f64 {
+        let order = self.distance_order_local(self.in_box_axes(sub(p, self.centre)));
+        if order > 0.0 {
+            if order > radius * radius * (1.0 + 1e-12) {
+                return 0.0;
+            }
+            (radius - order.sqrt()).max(0.0)
+        } else {
+            (radius - order).max(0.0)
+        }
+    }
+
     /// `v` (a world vector) in the box's axes.
     #[inline]
     fn in_box_axes(&self, v: V3) -> V3 {
@@ -158,14 +175,11 @@ impl OrientedBox {
     /// [`Self::signed_distance`] of a point given in the box's frame.
     #[inline]
     fn signed_distance_local(&self, l: V3) -> f64 {
-        // without a branch per axis (a golden-section search evaluates this ten times)
-        let e = [0, 1, 2].map(|i| l[i].abs() - self.half[i]);
-        let o = [0, 1, 2].map(|i| e[i].max(0.0));
-        let out = o[0] * o[0] + o[1] * o[1] + o[2] * o[2];
-        if out > 0.0 {
-            out.sqrt()
+        let order = self.distance_order_local(l);
+        if order > 0.0 {
+            order.sqrt()
         } else {
-            e[0].max(e[1]).max(e[2])
+            order
         }
     }
 
@@ -273,7 +287,9 @@ impl OrientedBox {
     }
 
     /// The minimum of the box's signed distance along the segment `s`, t in [0, 1], by a
-    /// golden-section search of ten evaluations: (t, distance).
+    /// golden-section search of ten evaluations: (t, distance). The search compares
+    /// [`Self::distance_order_local`], which orders points as their distances do without a
+    /// square root; only the distance found takes one.
     #[inline]
     fn golden_section(&self, s: &SegmentInBox) -> (f64, f64) {
         const INV_PHI: f64 = 0.618_033_988_749_895;
@@ -281,25 +297,38 @@ impl OrientedBox {
         let (mut lo, mut hi) = (0.0, 1.0);
         let mut t1 = hi - INV_PHI * (hi - lo);
         let mut t2 = lo + INV_PHI * (hi - lo);
-        let mut f1 = self.signed_distance_local(at(t1));
-        let mut f2 = self.signed_distance_local(at(t2));
+        let mut f1 = self.distance_order_local(at(t1));
+        let mut f2 = self.distance_order_local(at(t2));
         for _ in 0..8 {
             if f1 < f2 {
                 hi = t2;
                 (t2, f2) = (t1, f1);
                 t1 = hi - INV_PHI * (hi - lo);
-                f1 = self.signed_distance_local(at(t1));
+                f1 = self.distance_order_local(at(t1));
             } else {
                 lo = t1;
                 (t1, f1) = (t2, f2);
                 t2 = lo + INV_PHI * (hi - lo);
-                f2 = self.signed_distance_local(at(t2));
+                f2 = self.distance_order_local(at(t2));
             }
         }
-        if f1 < f2 {
-            (t1, f1)
+        let (t, order) = if f1 < f2 { (t1, f1) } else { (t2, f2) };
+        // the distance itself, as [`Self::signed_distance_local`] computes it
+        (t, if order > 0.0 { order.sqrt() } else { order })
+    }
+
+    /// A key that orders points (in the box's frame) as their signed distances do: outside,
+    /// the squared distance; inside, the (negative) signed distance itself.
+    #[inline]
+    fn distance_order_local(&self, l: V3) -> f64 {
+        // without a branch per axis (a golden-section search evaluates this ten times)
+        let e = [0, 1, 2].map(|i| l[i].abs() - self.half[i]);
+        let o = [0, 1, 2].map(|i| e[i].max(0.0));
+        let out = o[0] * o[0] + o[1] * o[1] + o[2] * o[2];
+        if out > 0.0 {
+            out
         } else {
-            (t2, f2)
+            e[0].max(e[1]).max(e[2])
         }
     }
 
@@ -346,6 +375,35 @@ impl OrientedBox {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_spheres_depth_is_its_radius_less_the_signed_distance_or_zero() {
+        let b = OrientedBox {
+            centre: [0.1, -0.2, 0.3],
+            axes: crate::kinematic::Frame::axis_angle([0.6, 0.0, 0.8], 0.3f64.sin(), 0.3f64.cos())
+                .r,
+            half: [0.01, 0.3, 0.4],
+        };
+        let mut touching = 0;
+        for k in 0..20_000 {
+            let t = k as f64 * 0.618_033_988_749_895;
+            let p = [
+                0.1 + 0.6 * (t * 1.3).sin(),
+                -0.2 + 0.6 * (t * 2.1).cos(),
+                0.3 + 0.6 * (t * 0.7).sin(),
+            ];
+            let r = 0.02 + 0.1 * (t * 5.0).sin().abs();
+            let want = (r - b.signed_distance(p)).max(0.0);
+            let got = b.sphere_depth(p, r);
+            assert_eq!(
+                got.to_bits(),
+                want.to_bits(),
+                "{p:?} r {r}: {got} vs {want}"
+            );
+            touching += usize::from(got > 0.0);
+        }
+        assert!(touching > 200 && touching < 19_000, "{touching} touching");
+    }
 
     #[test]
     fn box_inside_and_outside() {

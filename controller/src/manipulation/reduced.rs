@@ -8,7 +8,7 @@
 //! (`pathwise bench rollouts --model reduced` times it); rapier's world
 //! (`RapierManipulation`) stays the ground truth it is validated against.
 
-use super::geometry::{capsule_capsule, dot, norm, ContactPoint, V3};
+use super::geometry::{capsule_capsule_or_gap, dot, norm, ContactPoint, V3};
 use super::hand::{HandGeometry, MAX_HAND_CAPSULES};
 use super::object_model::{ObjectModel, ObjectPose};
 use super::oriented_box::OrientedBox;
@@ -216,7 +216,7 @@ impl ReducedManipulation {
                 b: tip.apply(&c.b),
                 radius: c.radius,
             };
-            f(capsule_capsule(&c, handle));
+            f(capsule_capsule_or_gap(&c, handle));
             // the ends, and the capsule across the panel's edge: the finger wedged between
             // the bar and the edge, its ends clear of the panel
             panel.capsule_contacts_sided(&c, hand_side, &mut f);
@@ -315,8 +315,8 @@ impl ReducedManipulation {
         let mut worst: f64 = 0.0;
         w.placed(&tip, s.robot.sin_cos[last], |c| {
             worst = worst
-                .max(c.radius - panel.signed_distance(c.a))
-                .max(c.radius - panel.signed_distance(c.b));
+                .max(panel.sphere_depth(c.a, c.radius))
+                .max(panel.sphere_depth(c.b, c.radius));
         });
         worst
     }

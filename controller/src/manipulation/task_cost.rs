@@ -263,7 +263,8 @@ impl Cost<ManipulationState> for ManipulationCost {
         };
         let reach = reach_of(&r.mount, &r.ee);
         let m = &x.object_motion;
-        let mut c = self.tracking_cost_of(self.tracked_frame_moved(m), &r.ee)
+        let tracked = self.tracked_frame_moved(m);
+        let mut c = self.tracking_cost_of(tracked, &r.ee)
             + self
                 .joint_limits
                 .cost(&r.q[..n], &self.lower[..n], &self.upper[..n])
@@ -301,7 +302,8 @@ impl Cost<ManipulationState> for ManipulationCost {
             // beyond the free withdrawal)
             Phase::Manipulate => {
                 if self.cfg.manip_withdrawal_weight > 0.0 {
-                    let g = m.mul(&self.object.grasp);
+                    // the grasp frame where the object is: the frame tracked in this phase
+                    let g = tracked;
                     let out = -(0..3)
                         .map(|i| (r.ee.p[i] - g.p[i]) * g.r[i * 3 + 2])
                         .sum::<f64>()

@@ -62,6 +62,16 @@ fn rollout_chunk(k: usize, threads: usize) -> usize {
     (k / (4 * threads.max(1))).clamp(1, ROLLOUT_CHUNK)
 }
 
+/// Projects a sequence of inputs, `nu` per step, onto the bounds `lo`..`hi` (per input).
+#[inline]
+fn clamp_rows(seq: &mut [f64], nu: usize, lo: &[f64], hi: &[f64]) {
+    for row in seq.chunks_exact_mut(nu) {
+        for ((x, lo), hi) in row.iter_mut().zip(lo).zip(hi) {
+            *x = x.clamp(*lo, *hi);
+        }
+    }
+}
+
 /// One worker slot per pool thread, each touched only by its own thread.
 struct PerThread<D: Dynamics>(Vec<std::cell::UnsafeCell<Worker<D>>>);
 
@@ -356,10 +366,14 @@ impl<D: Dynamics> Mppi<D> {
                                 shift_sequence(vr, nu, dt, cache_shift);
                             } else {
                                 let mut noise = RolloutNoise::new(seed, iteration, r as u64);
-                                for (i, x) in vr.iter_mut().enumerate() {
-                                    let d = i % nu;
-                                    // sample, then project onto the input bounds
-                                    *x = (u[i] + std[d] * noise.normal()).clamp(lo[d], hi[d]);
+                                // step by step (no division for the input's index), drawn in
+                                // the same order as the inputs lie
+                                let rows = vr.chunks_exact_mut(nu).zip(u.chunks_exact(nu));
+                                for (x, u) in rows {
+                                    for d in 0..nu {
+                                        // sample, then project onto the input bounds
+                                        x[d] = (u[d] + std[d] * noise.normal()).clamp(lo[d], hi[d]);
+                                    }
                                 }
                             }
                             match &mut w.x {
@@ -396,9 +410,11 @@ impl<D: Dynamics> Mppi<D> {
             let mut extra = 0.0;
             if gamma > 0.0 {
                 let v = &self.v[r * len..(r + 1) * len];
-                for i in 0..len {
-                    let d = i % nu;
-                    extra += self.u[i] * self.inv_sigma[d] * (self.u[i] - (v[i] - self.u[i]));
+                let rows = v.chunks_exact(nu).zip(self.u.chunks_exact(nu));
+                for (v, u) in rows {
+                    for d in 0..nu {
+                        extra += u[d] * self.inv_sigma[d] * (u[d] - (v[d] - u[d]));
+                    }
                 }
             }
             self.modified[r] = self.costs[r] + gamma * extra;
@@ -420,10 +436,7 @@ impl<D: Dynamics> Mppi<D> {
                 beta,
             );
         }
-        for (i, x) in self.u.iter_mut().enumerate() {
-            let d = i % nu;
-            *x = x.clamp(self.p.input_min[d], self.p.input_max[d]);
-        }
+        clamp_rows(&mut self.u, nu, &self.p.input_min, &self.p.input_max);
         // keep the best rollouts for the next iteration's warm start: this iteration's samples
         // become the previous ones, and the cache lists the best rows of them
         std::mem::swap(&mut self.v, &mut self.v_prev);
@@ -497,10 +510,7 @@ impl<D: Dynamics> Mppi<D> {
                 }
             }
         }
-        for (i, x) in self.filtered.iter_mut().enumerate() {
-            let d = i % nu;
-            *x = x.clamp(self.p.input_min[d], self.p.input_max[d]);
-        }
+        clamp_rows(&mut self.filtered, nu, &self.p.input_min, &self.p.input_max);
         self.u.copy_from_slice(&self.filtered);
     }
 
