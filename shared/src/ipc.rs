@@ -167,15 +167,7 @@ fn subscriber_among<T: ZeroCopySend + Debug + Copy + 'static>(
     name: &str,
     max_publishers: usize,
 ) -> Result<LatestSubscriber<T>, IpcError> {
-    let factory = service::<T>(node, name, max_publishers)?;
-    factory
-        .subscriber_builder()
-        .buffer_size(1)
-        .create()
-        .map_err(|e| IpcError::Port {
-            service: name.to_string(),
-            reason: format!("{e:?}"),
-        })
+    subscriber_keeping::<T>(node, name, max_publishers, 1)
 }
 
 /// A subscriber of the bridge's states on `name` that keeps up to [`STATE_ORDERED_DEPTH`] of
@@ -184,10 +176,21 @@ pub fn ordered_state_subscriber(
     node: &Node<Ipc>,
     name: &str,
 ) -> Result<LatestSubscriber<crate::messages::RobotState>, IpcError> {
-    let factory = service::<crate::messages::RobotState>(node, name, 1)?;
+    subscriber_keeping::<crate::messages::RobotState>(node, name, 1, STATE_ORDERED_DEPTH)
+}
+
+/// A subscriber that keeps up to `buffer` samples unread (at most the service's
+/// [`subscriber_max_buffer`]).
+fn subscriber_keeping<T: ZeroCopySend + Debug + Copy + 'static>(
+    node: &Node<Ipc>,
+    name: &str,
+    max_publishers: usize,
+    buffer: usize,
+) -> Result<LatestSubscriber<T>, IpcError> {
+    let factory = service::<T>(node, name, max_publishers)?;
     factory
         .subscriber_builder()
-        .buffer_size(STATE_ORDERED_DEPTH)
+        .buffer_size(buffer)
         .create()
         .map_err(|e| IpcError::Port {
             service: name.to_string(),
@@ -209,8 +212,8 @@ pub fn take_latest<T: ZeroCopySend + Debug + Copy + 'static>(
     sub: &LatestSubscriber<T>,
 ) -> Option<T> {
     let mut newest = None;
-    while let Ok(Some(sample)) = sub.receive() {
-        newest = Some(*sample.payload());
+    while let Some(sample) = take_next(sub) {
+        newest = Some(sample);
     }
     newest
 }

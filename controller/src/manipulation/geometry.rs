@@ -158,11 +158,24 @@ pub struct ContactPoint {
 /// most of the time.
 #[inline]
 pub(crate) fn capsule_capsule_or_gap(hand: &Capsule, object: &Capsule) -> ContactPoint {
+    capsule_contact(hand, object, false)
+}
+
+/// Capsule-capsule contact.
+#[inline]
+pub fn capsule_capsule(hand: &Capsule, object: &Capsule) -> ContactPoint {
+    capsule_contact(hand, object, true)
+}
+
+/// The contact of the two capsules at their segments' closest points; a gap's normal only
+/// when `gap_normal`.
+#[inline]
+fn capsule_contact(hand: &Capsule, object: &Capsule, gap_normal: bool) -> ContactPoint {
     let (ph, po) = closest_points_segments(hand.a, hand.b, object.a, object.b);
     let d = sub(po, ph);
     let dist = norm(d);
     let depth = hand.radius + object.radius - dist;
-    let normal = if depth <= 0.0 {
+    let normal = if !gap_normal && depth <= 0.0 {
         [0.0; 3]
     } else if dist > 1e-9 {
         scale(d, 1.0 / dist)
@@ -171,24 +184,6 @@ pub(crate) fn capsule_capsule_or_gap(hand: &Capsule, object: &Capsule) -> Contac
     };
     ContactPoint {
         depth,
-        normal,
-        point: po,
-    }
-}
-
-/// Capsule-capsule contact.
-#[inline]
-pub fn capsule_capsule(hand: &Capsule, object: &Capsule) -> ContactPoint {
-    let (ph, po) = closest_points_segments(hand.a, hand.b, object.a, object.b);
-    let d = sub(po, ph);
-    let dist = norm(d);
-    let normal = if dist > 1e-9 {
-        scale(d, 1.0 / dist)
-    } else {
-        [1.0, 0.0, 0.0]
-    };
-    ContactPoint {
-        depth: hand.radius + object.radius - dist,
         normal,
         point: po,
     }

@@ -18,6 +18,16 @@ struct SegmentInBox {
     lower_bound: f64,
 }
 
+/// The signed distance of a point from its key [`OrientedBox::distance_order_local`].
+#[inline]
+fn distance_of_order(order: f64) -> f64 {
+    if order > 0.0 {
+        order.sqrt()
+    } else {
+        order
+    }
+}
+
 /// An oriented box.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OrientedBox {
@@ -175,12 +185,7 @@ impl OrientedBox {
     /// [`Self::signed_distance`] of a point given in the box's frame.
     #[inline]
     fn signed_distance_local(&self, l: V3) -> f64 {
-        let order = self.distance_order_local(l);
-        if order > 0.0 {
-            order.sqrt()
-        } else {
-            order
-        }
+        distance_of_order(self.distance_order_local(l))
     }
 
     /// The point of the segment `a`-`b` nearest the box when it lies between the ends and
@@ -313,8 +318,7 @@ impl OrientedBox {
             }
         }
         let (t, order) = if f1 < f2 { (t1, f1) } else { (t2, f2) };
-        // the distance itself, as [`Self::signed_distance_local`] computes it
-        (t, if order > 0.0 { order.sqrt() } else { order })
+        (t, distance_of_order(order))
     }
 
     /// A key that orders points (in the box's frame) as their signed distances do: outside,
