@@ -49,7 +49,7 @@ pub struct RolloutBenchArgs {
     /// Rollout threads.
     #[arg(long, default_value_t = 2)]
     pub threads: usize,
-    /// Seconds of iterations to time (after 20 warm-up iterations).
+    /// Seconds of iterations to time (after 20 warm-up iterations; at least one is timed).
     #[arg(long, default_value_t = 3.0)]
     pub seconds: f64,
     /// Print JSON (the only format; kept for the documented command line).
@@ -489,8 +489,8 @@ fn engine_stages(
     Some(json!({"steps_per_iteration": first.steps, "us_per_iteration_median": medians}))
 }
 
-/// Full planner iterations of `model` from `x0` under `cost` for `seconds` (after 20 warm-up
-/// iterations), inside the solver's pool: per-iteration wall times (ms), stage times (us), and
+/// Full planner iterations of `model` from `x0` under `cost` for `seconds`, at least one
+/// (after 20 warm-up iterations), inside the solver's pool: per-iteration wall times (ms), stage times (us), and
 /// what `engine` reads from the workers' models after each iteration (the rapier model's own
 /// stage times).
 type Timings<E> = (Vec<f64>, Vec<[f64; 5]>, Vec<E>);
@@ -524,7 +524,9 @@ where
         let mut stages = Vec::with_capacity(100_000);
         let mut engines = Vec::new();
         let start = std::time::Instant::now();
-        while start.elapsed().as_secs_f64() < seconds && times.len() < times.capacity() {
+        while (times.is_empty() || start.elapsed().as_secs_f64() < seconds)
+            && times.len() < times.capacity()
+        {
             let i0 = std::time::Instant::now();
             let st = m.iterate(&x0, t, &cost);
             times.push(i0.elapsed().as_secs_f64() * 1e3);
