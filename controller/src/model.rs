@@ -9,6 +9,20 @@ pub trait Dynamics: Send {
     fn input_dim(&self) -> usize;
     /// Advances `x` by `dt` under input `u` (length [`Self::input_dim`]).
     fn step(&mut self, x: &mut Self::State, u: &[f64], dt: f64);
+    /// Rollouts this model steps together in one [`Self::step_batch`] (1: one at a time).
+    /// The solver then partitions its rollouts into batches of this size in rollout order,
+    /// the same for any thread count, and steps each batch in lockstep.
+    fn batch_size(&self) -> usize {
+        1
+    }
+    /// Advances every state of `xs` (at most [`Self::batch_size`]) by `dt`, state `b` under
+    /// the input `u[b * stride..][..input_dim]`, allocating no more than [`Self::step`] does.
+    fn step_batch(&mut self, xs: &mut [Self::State], u: &[f64], stride: usize, dt: f64) {
+        let nu = self.input_dim();
+        for (b, x) in xs.iter_mut().enumerate() {
+            self.step(x, &u[b * stride..b * stride + nu], dt);
+        }
+    }
 }
 
 /// A cost over rolled-out states and inputs. Shared read-only by every worker.

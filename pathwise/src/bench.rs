@@ -63,6 +63,10 @@ pub struct RolloutBenchArgs {
     /// Kinematic model: the self-collision term on (`collision.self_collision`).
     #[arg(long)]
     pub self_collision: bool,
+    /// Rapier model: rollouts stepped together in one world (`manipulation.rapier_batch`, 1 to
+    /// 16; default: the configuration's).
+    #[arg(long)]
+    pub rapier_batch: Option<usize>,
 }
 
 /// Arguments of `bench tracker`.
@@ -402,6 +406,9 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
     if (scene.is_some() || a.self_collision) && !kinematic {
         return Err("--scene and --self-collision: the kinematic model only".into());
     }
+    if a.rapier_batch.is_some() && a.model != "rapier" {
+        return Err("--rapier-batch: the rapier model only".into());
+    }
     let (times, stages, engine) = if kinematic {
         let p = reach_problem_with(scene.as_ref(), a.self_collision)?;
         let mut params = p.cfg.planner.clone();
@@ -420,7 +427,16 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
         if a.model == "reduced" {
             time_iterations(params, p.reduced, p.x0, p.cost, a.seconds, |_| None)?
         } else {
-            let rapier = RapierManipulation::new(&p.reduced, &p.cfg).map_err(|e| err(&e))?;
+            let mut cfg = p.cfg.clone();
+            if let Some(b) = a.rapier_batch {
+                let most = pathwise_shared::config::MAX_RAPIER_BATCH;
+                if !(1..=most).contains(&b) {
+                    return Err(format!("--rapier-batch {b}: allowed 1 to {most}"));
+                }
+                cfg.manipulation.rapier_batch = b;
+            }
+            extra["rapier_batch"] = json!(cfg.manipulation.rapier_batch);
+            let rapier = RapierManipulation::new(&p.reduced, &cfg).map_err(|e| err(&e))?;
             // rapier's own stages, summed over the workers' world steps of each iteration
             let engine = |m: &mut Mppi<RapierManipulation>| {
                 let mut t = RapierStageTimes::default();

@@ -12,6 +12,7 @@ mod phase_switch;
 mod rapier_model;
 mod rapier_stages;
 mod reduced;
+mod rollout_world;
 mod task_cost;
 mod wrist;
 

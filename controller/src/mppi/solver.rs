@@ -48,7 +48,8 @@ pub struct IterationStats {
 #[repr(align(128))]
 struct Worker<D: Dynamics> {
     model: D,
-    x: Option<D::State>,
+    /// State slots: one, or the model's batch size.
+    xs: Vec<D::State>,
 }
 
 /// Most rollouts per parallel task.
@@ -106,6 +107,8 @@ pub struct Mppi<D: Dynamics> {
     p: MppiParams,
     nu: usize,
     n: usize,
+    /// Rollouts the model steps together (1: one at a time).
+    batch: usize,
     /// Time budget sizing K, with its running estimates.
     budget: RolloutBudget,
     pool: std::sync::Arc<rayon::ThreadPool>,
@@ -143,10 +146,11 @@ impl<D: Dynamics> Mppi<D> {
         let workers: Vec<Worker<D>> = (0..params.threads)
             .map(|_| Worker {
                 model: make(),
-                x: None,
+                xs: Vec::new(),
             })
             .collect();
         let nu = workers[0].model.input_dim();
+        let batch = workers[0].model.batch_size().max(1);
         let workers = PerThread(
             workers
                 .into_iter()
@@ -196,6 +200,7 @@ impl<D: Dynamics> Mppi<D> {
         Self {
             nu,
             n,
+            batch,
             budget,
             pool,
             workers,
@@ -326,12 +331,13 @@ impl<D: Dynamics> Mppi<D> {
             .cache_valid
             .min(cached_count(k, self.p.cached_fraction));
         let iteration = self.stats.iteration;
-        // every worker's state slot exists before the rollouts: with work stealing a thread
-        // may run its first rollout long after warm-up, and must not allocate the slot then
+        // every worker's state slots exist before the rollouts: with work stealing a thread
+        // may run its first rollout long after warm-up, and must not allocate a slot then
         // (found by the no-alloc test, 1 allocation in about 1 of 20 runs)
+        let batch = self.batch;
         for w in self.workers.all() {
-            if w.x.is_none() {
-                w.x = Some(x0.clone());
+            while w.xs.len() < batch {
+                w.xs.push(x0.clone());
             }
         }
         {
@@ -341,9 +347,35 @@ impl<D: Dynamics> Mppi<D> {
             let (std, lo, hi) = (&self.std, &self.p.input_min, &self.p.input_max);
             let (seed, dt) = (self.p.seed, self.p.dt);
             let workers = &self.workers;
-            let chunk = rollout_chunk(k, self.p.threads);
+            // a batched model's batches are the partition, the same for any thread count
+            let chunk = if batch > 1 {
+                batch
+            } else {
+                rollout_chunk(k, self.p.threads)
+            };
             let v = &mut self.v[..k * len];
             let costs = &mut self.costs[..k];
+            // rollout r's input sequence: 0 noise-free; 1..=cached the best of last time,
+            // shifted; then sampled and projected onto the input bounds
+            let fill = |r: usize, vr: &mut [f64]| {
+                if r == 0 {
+                    vr.copy_from_slice(u);
+                } else if r <= cache_valid {
+                    let p = cached[r - 1];
+                    vr.copy_from_slice(&v_prev[p * len..(p + 1) * len]);
+                    shift_sequence(vr, nu, dt, cache_shift);
+                } else {
+                    let mut noise = RolloutNoise::new(seed, iteration, r as u64);
+                    // step by step (no division for the input's index), drawn in the same
+                    // order as the inputs lie
+                    let rows = vr.chunks_exact_mut(nu).zip(u.chunks_exact(nu));
+                    for (x, u) in rows {
+                        for d in 0..nu {
+                            x[d] = (u[d] + std[d] * noise.normal()).clamp(lo[d], hi[d]);
+                        }
+                    }
+                }
+            };
             // small chunks, stolen dynamically: cached and noise-free rollouts cost less than
             // sampled ones, so a static split would leave one thread idle
             let mut body = || {
@@ -354,33 +386,31 @@ impl<D: Dynamics> Mppi<D> {
                         // SAFETY: the slot of the current pool thread; this body makes no
                         // nested rayon call, so no other task runs on this thread meanwhile.
                         let w = unsafe { workers.get(rayon::current_thread_index().unwrap_or(0)) };
-                        for (kk, j) in costs.iter_mut().enumerate() {
-                            let r = c * chunk + kk;
-                            let vr = &mut v[kk * len..(kk + 1) * len];
-                            // 0: noise-free; 1..=cached: the best of last time; then sampled
-                            if r == 0 {
-                                vr.copy_from_slice(u);
-                            } else if r <= cache_valid {
-                                let p = cached[r - 1];
-                                vr.copy_from_slice(&v_prev[p * len..(p + 1) * len]);
-                                shift_sequence(vr, nu, dt, cache_shift);
-                            } else {
-                                let mut noise = RolloutNoise::new(seed, iteration, r as u64);
-                                // step by step (no division for the input's index), drawn in
-                                // the same order as the inputs lie
-                                let rows = vr.chunks_exact_mut(nu).zip(u.chunks_exact(nu));
-                                for (x, u) in rows {
-                                    for d in 0..nu {
-                                        // sample, then project onto the input bounds
-                                        x[d] = (u[d] + std[d] * noise.normal()).clamp(lo[d], hi[d]);
-                                    }
+                        for (kk, vr) in v.chunks_exact_mut(len).enumerate() {
+                            fill(c * chunk + kk, vr);
+                        }
+                        if batch > 1 {
+                            // the batch in lockstep: every state one step, then their costs
+                            let xs = &mut w.xs[..costs.len()];
+                            for x in xs.iter_mut() {
+                                x.clone_from(x0);
+                            }
+                            costs.fill(0.0);
+                            for i in 0..n {
+                                w.model.step_batch(xs, &v[i * nu..], len, dt);
+                                for (kk, (x, j)) in xs.iter().zip(costs.iter_mut()).enumerate() {
+                                    let ui = &v[kk * len + i * nu..kk * len + (i + 1) * nu];
+                                    *j += cost.stage(x, ui, i);
                                 }
                             }
-                            match &mut w.x {
-                                Some(x) => x.clone_from(x0),
-                                None => w.x = Some(x0.clone()),
+                            for (x, j) in xs.iter().zip(costs.iter_mut()) {
+                                *j += cost.terminal(x);
                             }
-                            let x = w.x.as_mut().expect("state slot");
+                            return;
+                        }
+                        let x = &mut w.xs[0];
+                        for (vr, j) in v.chunks_exact(len).zip(costs.iter_mut()) {
+                            x.clone_from(x0);
                             let mut total = 0.0;
                             for i in 0..n {
                                 let ui = &vr[i * nu..(i + 1) * nu];
@@ -529,11 +559,11 @@ impl<D: Dynamics> Mppi<D> {
     ) {
         let nu = self.nu;
         let w = self.workers.first();
-        match &mut w.x {
-            Some(x) => x.clone_from(x0),
-            None => w.x = Some(x0.clone()),
+        if w.xs.is_empty() {
+            w.xs.push(x0.clone());
         }
-        let x = w.x.as_mut().expect("state slot");
+        let x = &mut w.xs[0];
+        x.clone_from(x0);
         for i in 0..self.n {
             let ui = &self.filtered[i * nu..(i + 1) * nu];
             w.model.step(x, ui, self.p.dt);

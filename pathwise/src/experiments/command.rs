@@ -57,6 +57,11 @@ pub struct ExperimentsArgs {
     /// period, so a slow rollout model's runs take that much less wall time at a lower rate.
     #[arg(long)]
     pub sim_rate_hz: Option<f64>,
+    /// Rollouts the rapier model of the success experiment's runs steps together in one world
+    /// (`manipulation.rapier_batch`, 1 to 16; with `--model rapier`; default the
+    /// configuration's).
+    #[arg(long)]
+    pub rapier_batch: Option<usize>,
 }
 
 /// Every experiment, in the order `all` runs them.
@@ -103,6 +108,7 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
             clock: a.clock,
             model: a.model,
             sim_rate_hz: a.sim_rate_hz,
+            rapier_batch: a.rapier_batch,
         },
         "reduced" => {
             let targets = out.join("reduced_targets.toml");
@@ -121,6 +127,7 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
                 clock: a.clock,
                 model: a.model,
                 sim_rate_hz: a.sim_rate_hz,
+                rapier_batch: a.rapier_batch,
             }
         }
         other => return Err(format!("--size = {other:?}, allowed: full, reduced")),
@@ -131,6 +138,15 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
                 "--sim-rate-hz = {hz} with --clock {}: allowed: 1 ..= 1000 on the sim clock \
                  (on the realtime clock the planner runs at the rate the machine gives it)",
                 a.clock.as_str()
+            ));
+        }
+    }
+    if let Some(b) = a.rapier_batch {
+        let most = pathwise_shared::config::MAX_RAPIER_BATCH;
+        if a.model != ManipulationModelKind::Rapier || !(1..=most).contains(&b) {
+            return Err(format!(
+                "--rapier-batch = {b} with --model {}: allowed: 1 ..= {most} with --model rapier",
+                a.model.as_str()
             ));
         }
     }

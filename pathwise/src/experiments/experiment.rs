@@ -37,6 +37,9 @@ pub struct Size {
     /// Plans per simulated second of the success experiment's runs on the simulated clock
     /// (`kinematic.sim_rate_hz`; none: the configuration's).
     pub sim_rate_hz: Option<f64>,
+    /// Rollouts the rapier model of the success experiment's runs steps in one world
+    /// (`manipulation.rapier_batch`; none: the configuration's).
+    pub rapier_batch: Option<usize>,
 }
 
 /// One run an experiment needs: its variant (what the summary groups by) and seed.

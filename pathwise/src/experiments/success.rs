@@ -31,6 +31,9 @@ impl Experiment for Success {
         if let Some(hz) = size.sim_rate_hz {
             config.kinematic.sim_rate_hz = hz;
         }
+        if let Some(b) = size.rapier_batch {
+            config.manipulation.rapier_batch = b;
+        }
         size.objects
             .iter()
             .flat_map(|object| {
@@ -138,7 +141,7 @@ mod tests {
     use pathwise_shared::config::ManipulationModelKind;
 
     #[test]
-    fn every_run_plans_at_the_sim_rate_and_with_the_model_asked_for() {
+    fn every_run_plans_at_the_sim_rate_and_with_the_model_and_batch_asked_for() {
         let size = Size {
             seeds: 2,
             reach_seconds: 1.0,
@@ -152,6 +155,7 @@ mod tests {
             clock: ClockMode::Sim,
             model: ManipulationModelKind::Rapier,
             sim_rate_hz: Some(100.0),
+            rapier_batch: Some(7),
         };
         let runs = Success.plan(&size, Path::new("unused"));
         assert_eq!(runs.len(), 4);
@@ -161,10 +165,12 @@ mod tests {
                 r.spec.config.manipulation.model,
                 ManipulationModelKind::Rapier
             );
+            assert_eq!(r.spec.config.manipulation.rapier_batch, 7);
         }
         let default = Success.plan(
             &Size {
                 sim_rate_hz: None,
+                rapier_batch: None,
                 ..size
             },
             Path::new("unused"),
@@ -172,6 +178,10 @@ mod tests {
         assert_eq!(
             default[0].spec.config.kinematic.sim_rate_hz,
             door_config().kinematic.sim_rate_hz
+        );
+        assert_eq!(
+            default[0].spec.config.manipulation.rapier_batch,
+            door_config().manipulation.rapier_batch
         );
     }
 }

@@ -75,6 +75,9 @@ impl HandShapeKind {
     }
 }
 
+/// Most rollouts the rapier rollout model steps in one world (`manipulation.rapier_batch`).
+pub const MAX_RAPIER_BATCH: usize = 16;
+
 /// `[manipulation]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -84,6 +87,11 @@ pub struct ManipulationConfig {
     /// The hand's collision geometry in the rapier rollout model: `"boxes"`, `"capsules"`,
     /// `"hull"` or `"mesh"`. Default `"boxes"`.
     pub hand_shape: HandShapeKind,
+    /// Rollouts the rapier rollout model steps together in one world: a copy of the object
+    /// and the hand per rollout, the copies far apart along the object's axis, one rapier
+    /// step for all, so the step's fixed work is shared by the batch. 1 (each rollout its
+    /// own world) to [`MAX_RAPIER_BATCH`]. Default 1.
+    pub rapier_batch: usize,
     /// The link whose collision shapes are the hand that pushes, pulls and hooks (the
     /// planner's contact model, and the low-friction colliders of the simulated world).
     /// Default: the last link on the chain to the tool with a primitive collision shape (the
@@ -228,6 +236,7 @@ impl Default for ManipulationConfig {
         Self {
             model: ManipulationModelKind::Reduced,
             hand_shape: HandShapeKind::Boxes,
+            rapier_batch: 1,
             hand_link: String::new(),
             wrist_links: Vec::new(),
             reach_w_lin: 100.0,
@@ -323,6 +332,44 @@ impl ManipulationConfig {
         ] {
             check_range(file, &format!("manipulation.{k}"), v, lo, hi)?;
         }
+        // beyond a few copies a world shares little more of a step's fixed work, and the
+        // unused copies of a last, partial batch step along
+        check_range(
+            file,
+            "manipulation.rapier_batch",
+            self.rapier_batch as f64,
+            1.0,
+            MAX_RAPIER_BATCH as f64,
+        )?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::PathwiseConfig;
+    use std::path::Path;
+
+    #[test]
+    fn a_rapier_batch_beyond_its_range_names_its_key_and_the_range() {
+        let file = Path::new("robot.toml");
+        let parse = |text: &str| {
+            let cfg = PathwiseConfig::from_toml_str(text, file).unwrap();
+            cfg.validate(file).map(|_| cfg)
+        };
+        for bad in [0, 17] {
+            let err = parse(&format!("[manipulation]\nrapier_batch = {bad}\n"))
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains("robot.toml"), "{err}");
+            assert!(err.contains("manipulation.rapier_batch"), "{err}");
+            assert!(
+                err.contains(&bad.to_string()) && err.contains("16"),
+                "{err}"
+            );
+        }
+        let cfg = parse("[manipulation]\nrapier_batch = 16\n").unwrap();
+        assert_eq!(cfg.manipulation.rapier_batch, 16);
+        assert_eq!(PathwiseConfig::default().manipulation.rapier_batch, 1);
     }
 }

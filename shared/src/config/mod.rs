@@ -17,7 +17,9 @@ mod task;
 pub use derived::RobotLayout;
 pub use error::ConfigError;
 pub use hardware::{BaseDriverKind, HardwareConfig};
-pub use manipulation::{HandShapeKind, ManipulationConfig, ManipulationModelKind};
+pub use manipulation::{
+    HandShapeKind, ManipulationConfig, ManipulationModelKind, MAX_RAPIER_BATCH,
+};
 pub use object::{object_catalogue, ObjectConfig, ObjectKind, ObjectPart, OBJECTS_TOML};
 pub use planner::{KinematicConfig, MppiParams, ParamsError, ReachConfig};
 pub use robot::{BaseKind, RobotConfig};
