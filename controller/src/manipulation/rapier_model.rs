@@ -11,7 +11,7 @@
 //! together by one rapier step, so a step's fixed work (its stage machine, the island and
 //! broad-phase passes, the solver's set-up) is paid once per batch. The solver partitions the
 //! rollouts into batches the same way for any thread count, and each batch starts from a
-//! fresh copy of the start world, so plans still do not depend on the thread count.
+//! fresh copy of the start world, so plans do not depend on the thread count either.
 //!
 //! Unlike the reduced model, this one is not allocation-free, and a world kept per worker would not
 //! make it so: rapier allocates inside its own step. Contacts that jam are taken out of
