@@ -21,11 +21,11 @@
 
 use super::rapier_stages::RapierStageTimes;
 use super::reduced::{ManipulationState, ReducedManipulation};
-use super::rollout_world::{copy_world, RolloutWorld, MAX_COPIES};
+use super::rollout_world::{copy_world, RolloutWorld};
 use crate::kinematic::Frame;
 use crate::model::Dynamics;
-use pathwise_shared::config::PathwiseConfig;
-use pathwise_shared::model::{ModelError, SerialChain};
+use pathwise_shared::config::{PathwiseConfig, MAX_RAPIER_BATCH};
+use pathwise_shared::model::{ModelError, RobotDescription, SerialChain};
 
 /// The rapier rollout model.
 pub struct RapierManipulation {
@@ -41,7 +41,11 @@ pub struct RapierManipulation {
 
 impl Clone for RapierManipulation {
     fn clone(&self) -> Self {
-        Self::build(&self.reduced, &self.cfg, self.tip_to_hand)
+        let desc = self
+            .cfg
+            .robot_description()
+            .expect("the description loaded when the model was made");
+        Self::build(&self.reduced, &self.cfg, &desc, self.tip_to_hand)
     }
 }
 
@@ -67,16 +71,19 @@ impl RapierManipulation {
         Ok(Self::build(
             reduced,
             cfg,
+            &desc,
             Frame::from_isometry(&tip_from_hand),
         ))
     }
 
-    fn build(reduced: &ReducedManipulation, cfg: &PathwiseConfig, tip_to_hand: Frame) -> Self {
-        let desc = cfg
-            .robot_description()
-            .expect("the description loaded before");
-        let world = |n| RolloutWorld::new(cfg, &desc, &reduced.hand.link, &reduced.object, n);
-        let copies = cfg.manipulation.rapier_batch.clamp(1, MAX_COPIES);
+    fn build(
+        reduced: &ReducedManipulation,
+        cfg: &PathwiseConfig,
+        desc: &RobotDescription,
+        tip_to_hand: Frame,
+    ) -> Self {
+        let world = |n| RolloutWorld::new(cfg, desc, &reduced.hand.link, &reduced.object, n);
+        let copies = cfg.manipulation.rapier_batch.clamp(1, MAX_RAPIER_BATCH);
         Self {
             reduced: reduced.clone(),
             cfg: cfg.clone(),
@@ -123,7 +130,7 @@ impl RapierManipulation {
                 let s = &xs[0];
                 let hand = s.robot.ee.mul(tip_to_hand);
                 for copy in &rw.copies {
-                    copy.set_object(&mut rw.template, s.object_q, s.object_qd);
+                    copy.object.set(&mut rw.template, s.object_q, s.object_qd);
                     copy.place_hand(&mut rw.template, copy.hand_pose(&hand));
                 }
                 // settle the broad and narrow phase on the new poses without integrating

@@ -13,13 +13,10 @@ use super::hand_colliders::hand_collider_builders;
 use super::jammed_contacts::JammedContacts;
 use super::object_model::ObjectModel;
 use crate::kinematic::Frame;
-use pathwise_shared::config::{ObjectKind, PathwiseConfig};
+use pathwise_shared::config::{ObjectKind, PathwiseConfig, MAX_RAPIER_BATCH};
 use pathwise_shared::model::RobotDescription;
 use pathwise_simbridge::world::ObjectSim;
 use rapier3d::prelude::*;
-
-/// Most copies a world holds (`manipulation.rapier_batch`).
-pub const MAX_COPIES: usize = pathwise_shared::config::MAX_RAPIER_BATCH;
 
 /// Collision group of the hand.
 const HAND: Group = Group::GROUP_1;
@@ -99,7 +96,7 @@ impl RolloutWorld {
         object: &ObjectModel,
         copies: usize,
     ) -> Self {
-        assert!((1..=MAX_COPIES).contains(&copies), "{copies} copies");
+        assert!((1..=MAX_RAPIER_BATCH).contains(&copies), "{copies} copies");
         let oc = &cfg.sim.object;
         let mut w = PhysicsWorld::new();
         w.gravity = Vector::new(0.0, 0.0, -9.81);
@@ -164,10 +161,7 @@ impl RolloutWorld {
                 o[1] as f32,
                 (o[2] + AWAY_M) as f32,
             ));
-            if let Some(b) = w.bodies.get_mut(copy.hand) {
-                b.set_position(away, true);
-                b.set_next_kinematic_position(away);
-            }
+            copy.place_hand(&mut w, away);
         }
         w.step();
         let work = copy_world(&w);
@@ -196,26 +190,6 @@ impl ObjectCopy {
             }
         }
         pose(&f)
-    }
-
-    /// Sets this copy's object in `w` to configuration `q` and velocity `qd`.
-    pub fn set_object(&self, w: &mut PhysicsWorld, q: f64, qd: f64) {
-        if let Some((mb, link_id)) = w.multibody_joints.get_mut(self.object.joint) {
-            // a new multibody has a free root until its kinematics are computed once
-            mb.forward_kinematics(&w.bodies, true);
-            let now = mb
-                .link(link_id)
-                .map(|l| l.joint().coords())
-                .unwrap_or_default();
-            let cur = match self.object.config.kind {
-                ObjectKind::Revolute => now[3],
-                ObjectKind::Prismatic => now[0],
-            };
-            mb.apply_displacements(&[q as f32 - cur]);
-            mb.generalized_velocity_mut()[0] = qd as f32;
-            mb.forward_kinematics(&w.bodies, true);
-            mb.update_rigid_bodies(&mut w.bodies, false);
-        }
     }
 
     /// Places this copy's hand at `p` in `w` (a start state: no motion into it).

@@ -125,6 +125,28 @@ impl ObjectSim {
         }
     }
 
+    /// Sets the object's configuration to `q` and its velocity to `qd` (the inverse of
+    /// [`Self::read`]), the panel's body moved with it.
+    pub fn set(&self, world: &mut PhysicsWorld, q: f64, qd: f64) {
+        let Some((mb, link_id)) = world.multibody_joints.get_mut(self.joint) else {
+            return;
+        };
+        // a new multibody has a free root until its kinematics are computed once
+        mb.forward_kinematics(&world.bodies, true);
+        let now = mb
+            .link(link_id)
+            .map(|l| l.joint().coords())
+            .unwrap_or_default();
+        let cur = match self.config.kind {
+            ObjectKind::Revolute => now[3],
+            ObjectKind::Prismatic => now[0],
+        };
+        mb.apply_displacements(&[q as f32 - cur]);
+        mb.generalized_velocity_mut()[0] = qd as f32;
+        mb.forward_kinematics(&world.bodies, true);
+        mb.update_rigid_bodies(&mut world.bodies, false);
+    }
+
     /// Object configuration and velocity.
     pub fn read(&self, world: &PhysicsWorld) -> (f64, f64) {
         let (mb, link_id) = world
