@@ -1,7 +1,7 @@
 //! A planner iteration of the whole-body manipulation task (the reduced-order contact model,
 //! the phased cost) allocates nothing after warm-up (counting global allocator), with the
-//! rollouts running on the thread pool. (The rapier model is not allocation-free: rapier
-//! allocates inside its own step; see that model's module documentation.)
+//! rollouts running on the thread pool. (The rapier model does allocate, inside rapier's own
+//! step, but never reaches the system allocator after warm-up: `no_alloc_rapier.rs`.)
 
 use pathwise_controller::kinematic::KinematicManipulator;
 use pathwise_controller::manipulation::{in_contact_configuration, ManipulationCost, Phase};

@@ -67,6 +67,10 @@ pub struct RolloutBenchArgs {
     /// 16; default: the configuration's).
     #[arg(long)]
     pub rapier_batch: Option<usize>,
+    /// Rapier model: the hand's collision geometry (`manipulation.hand_shape`: boxes,
+    /// capsules, hull or mesh; default: the configuration's).
+    #[arg(long)]
+    pub hand_shape: Option<String>,
 }
 
 /// Arguments of `bench tracker`.
@@ -406,8 +410,8 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
     if (scene.is_some() || a.self_collision) && !kinematic {
         return Err("--scene and --self-collision: the kinematic model only".into());
     }
-    if a.rapier_batch.is_some() && a.model != "rapier" {
-        return Err("--rapier-batch: the rapier model only".into());
+    if (a.rapier_batch.is_some() || a.hand_shape.is_some()) && a.model != "rapier" {
+        return Err("--rapier-batch and --hand-shape: the rapier model only".into());
     }
     let (times, stages, engine) = if kinematic {
         let p = reach_problem_with(scene.as_ref(), a.self_collision)?;
@@ -435,7 +439,17 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
                 }
                 cfg.manipulation.rapier_batch = b;
             }
+            if let Some(name) = a.hand_shape.as_deref() {
+                use pathwise_shared::config::HandShapeKind;
+                cfg.manipulation.hand_shape = HandShapeKind::ALL
+                    .into_iter()
+                    .find(|k| k.as_str() == name)
+                    .ok_or_else(|| {
+                        format!("--hand-shape {name}: allowed: boxes, capsules, hull, mesh")
+                    })?;
+            }
             extra["rapier_batch"] = json!(cfg.manipulation.rapier_batch);
+            extra["hand_shape"] = json!(cfg.manipulation.hand_shape.as_str());
             let rapier = RapierManipulation::new(&p.reduced, &cfg).map_err(|e| err(&e))?;
             // rapier's own stages, summed over the workers' world steps of each iteration
             let engine = |m: &mut Mppi<RapierManipulation>| {

@@ -13,8 +13,10 @@
 //! rollouts into batches the same way for any thread count, and each batch starts from a
 //! fresh copy of the start world, so plans do not depend on the thread count either.
 //!
-//! Unlike the reduced model, this one is not allocation-free, and a world kept per worker would not
-//! make it so: rapier allocates inside its own step. Contacts that jam are taken out of
+//! rapier allocates inside its own step, so this model allocates in every iteration, and a
+//! world kept per worker would not change that; what it frees, the planner's threads get back
+//! from their own free lists ([`pathwise_shared::rt_alloc`]), so after warm-up an iteration
+//! never reaches the system allocator (`tests/no_alloc_rapier.rs`). Contacts that jam are taken out of
 //! rapier's solver and counted as blocked ([`JammedContacts`]). rapier's own stage times are
 //! summed per model ([`RapierManipulation::take_stage_times`]) when built with the
 //! `rapier-profiler` feature.
