@@ -11,8 +11,9 @@
 //! list, as glibc's tcache), so a list costs no memory of its own and its depth is a budget,
 //! not an array. An ordinary thread keeps up to [`ORDINARY_BLOCKS`] blocks of each class up to
 //! [`ORDINARY_MAX_CLASS`] bytes; a real-time thread keeps up to [`REALTIME_BUDGET`] bytes of
-//! blocks of any class. A thread's kept blocks stay with it when it exits (the cache has no
-//! destructor, so the allocator may use it at any time).
+//! blocks of any class, and gives them back to the global allocator when it exits (the cache
+//! itself has no destructor, so the allocator may use it at any time, during other threads'
+//! local destructors too; an ordinary thread's few blocks stay with it).
 
 use std::alloc::{GlobalAlloc, Layout};
 use std::cell::UnsafeCell;
@@ -45,6 +46,8 @@ struct Cache {
     bytes: usize,
     /// Keeps blocks up to [`REALTIME_BUDGET`] ([`mark_realtime_thread`]).
     realtime: bool,
+    /// Keeps none: the thread is exiting ([`return_free_blocks`]).
+    draining: bool,
 }
 
 const fn class_size(c: usize) -> usize {
@@ -63,14 +66,28 @@ thread_local! {
             len: [0; CLASSES],
             bytes: 0,
             realtime: false,
+            draining: false,
         })
     };
+    // the destructor that gives a real-time thread's blocks back when it exits
+    static RETURN_ON_EXIT: ReturnOnExit = const { ReturnOnExit };
+}
+
+/// Runs [`return_free_blocks`] as a real-time thread exits.
+struct ReturnOnExit;
+
+impl Drop for ReturnOnExit {
+    fn drop(&mut self) {
+        return_free_blocks();
+    }
 }
 
 impl Cache {
     /// Whether a freed block of class `c` stays in this thread's list.
     fn keeps(&self, c: usize) -> bool {
-        if self.realtime {
+        if self.draining {
+            false
+        } else if self.realtime {
             self.bytes + class_size(c) <= REALTIME_BUDGET
         } else {
             class_size(c) <= ORDINARY_MAX_CLASS && self.len[c] < ORDINARY_BLOCKS
@@ -100,14 +117,18 @@ const fn reserve_blocks(c: usize) -> usize {
 }
 
 /// Lets this thread keep up to [`REALTIME_BUDGET`] bytes of freed blocks of any class (up to
-/// 128 KiB), and reserves [`RESERVE_BYTES_PER_CLASS`] of each class in its lists: for the real-time loops whose libraries allocate and free larger blocks each cycle
-/// (the planner's rollout threads). Call it at the thread's start; the reserve comes from the
-/// global allocator (this one in every pathwise binary; elsewhere it is allocated and freed).
+/// 128 KiB), and reserves [`RESERVE_BYTES_PER_CLASS`] of each class in its lists: for the
+/// real-time loops whose libraries allocate and free larger blocks each cycle (the planner's
+/// rollout threads). Call it at the thread's start; the reserve comes from the global
+/// allocator (this one in every pathwise binary; elsewhere it is allocated and freed). The
+/// blocks go back to the global allocator when the thread exits.
 pub fn mark_realtime_thread() {
     let _ = CACHE.try_with(|cache| {
         // SAFETY: this thread's cache; the allocator is not running on this thread meanwhile.
         unsafe { (*cache.get()).realtime = true };
     });
+    // registers the exit hook (outside the allocator: the registration may allocate)
+    let _ = RETURN_ON_EXIT.try_with(|_| ());
     for c in 0..CLASSES {
         let l = class_layout(c);
         let mut blocks = [null_mut(); 256];
@@ -119,6 +140,34 @@ pub fn mark_realtime_thread() {
             // SAFETY: allocated just above with this layout.
             unsafe { std::alloc::dealloc(b, l) };
         }
+    }
+}
+
+/// Gives every block in this thread's free lists back to the global allocator, and keeps none
+/// from now on: for a thread that is done (a real-time thread's exit runs it).
+pub fn return_free_blocks() {
+    loop {
+        let block = CACHE
+            .try_with(|cache| {
+                // SAFETY: this thread's cache; the borrow ends before the block is freed.
+                let cache = unsafe { &mut *cache.get() };
+                cache.draining = true;
+                let c = (0..CLASSES).find(|&c| !cache.heads[c].is_null())?;
+                let p = cache.heads[c];
+                // SAFETY: a free block of class `c`, whose first word is the link.
+                cache.heads[c] = unsafe { *(p as *mut *mut u8) };
+                cache.len[c] -= 1;
+                cache.bytes -= class_size(c);
+                Some((p, c))
+            })
+            .ok()
+            .flatten();
+        let Some((p, c)) = block else {
+            return;
+        };
+        // SAFETY: the block came from the backing allocator with its class layout; the global
+        // allocator (this one) passes it on, keeping none while draining.
+        unsafe { std::alloc::dealloc(p, class_layout(c)) };
     }
 }
 
@@ -326,6 +375,28 @@ mod tests {
         // ordinary: 64 of the 128-byte class only; real-time: all 100 of both
         assert_eq!(run(false), ORDINARY_BLOCKS * 128);
         assert_eq!(run(true), 100 * 1024 + 100 * 128);
+    }
+
+    #[test]
+    fn a_thread_that_is_done_gives_its_blocks_back_and_keeps_no_more() {
+        let a = RtAllocator::new(System);
+        let l = Layout::from_size_align(500, 8).unwrap();
+        std::thread::scope(|s| {
+            s.spawn(|| {
+                mark_realtime_thread();
+                // SAFETY: matched alloc/dealloc with the same layout.
+                unsafe {
+                    let p = a.alloc(l);
+                    a.dealloc(p, l);
+                    assert_eq!(thread_cached_bytes(), 512);
+                    return_free_blocks();
+                    assert_eq!(thread_cached_bytes(), 0);
+                    let q = a.alloc(l);
+                    a.dealloc(q, l);
+                }
+                assert_eq!(thread_cached_bytes(), 0, "none kept after");
+            });
+        });
     }
 
     #[test]
