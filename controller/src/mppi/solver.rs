@@ -158,7 +158,7 @@ impl<D: Dynamics> Mppi<D> {
                 .collect(),
         );
         let n = params.steps();
-        let budget = RolloutBudget::new(&params);
+        let budget = RolloutBudget::new(&params, batch);
         let k_max = budget.max_rollouts;
         let pin = params.pin_threads;
         let cores = core_affinity::get_core_ids().unwrap_or_default();
@@ -590,6 +590,9 @@ struct RolloutBudget {
     budget_us: f64,
     min_rollouts: usize,
     max_rollouts: usize,
+    /// The model's batch: a K above the configured one is a whole number of batches (a
+    /// partial last batch steps its unused copies for nothing).
+    batch: usize,
     /// Running mean of the rollout stage's time per rollout (us); NaN before the first.
     per_rollout_us: f64,
     /// Running mean of the other stages' time (us).
@@ -603,7 +606,7 @@ impl RolloutBudget {
     /// Most K may grow by from one iteration to the next.
     const MAX_GROWTH: f64 = 1.5;
 
-    fn new(p: &MppiParams) -> Self {
+    fn new(p: &MppiParams, batch: usize) -> Self {
         let on = p.iteration_budget_ms > 0.0;
         Self {
             budget_us: p.iteration_budget_ms * 1e3,
@@ -613,6 +616,7 @@ impl RolloutBudget {
             } else {
                 p.rollouts
             },
+            batch: batch.max(1),
             per_rollout_us: f64::NAN,
             other_us: 0.0,
         }
@@ -625,7 +629,7 @@ impl RolloutBudget {
         }
         let fit = (self.budget_us - self.other_us).max(0.0) / self.per_rollout_us.max(1e-3);
         let k = fit.floor().min(self.max_rollouts as f64) as usize;
-        k.clamp(self.min_rollouts, self.max_rollouts)
+        (k / self.batch * self.batch).clamp(self.min_rollouts, self.max_rollouts)
     }
 
     /// Records an iteration of `k` rollouts whose rollout stage took `rollout_us` and the
@@ -661,12 +665,19 @@ mod tests {
     }
 
     fn budget(ms: f64, min: usize, max: usize) -> RolloutBudget {
-        RolloutBudget::new(&MppiParams {
-            rollouts: min,
-            max_rollouts: max,
-            iteration_budget_ms: ms,
-            ..MppiParams::default()
-        })
+        batched_budget(ms, min, max, 1)
+    }
+
+    fn batched_budget(ms: f64, min: usize, max: usize, batch: usize) -> RolloutBudget {
+        RolloutBudget::new(
+            &MppiParams {
+                rollouts: min,
+                max_rollouts: max,
+                iteration_budget_ms: ms,
+                ..MppiParams::default()
+            },
+            batch,
+        )
     }
 
     /// Runs `iterations` of a rollout stage costing `fork_us + k * per_us` and other stages
@@ -678,6 +689,16 @@ mod tests {
             k = b.rollouts();
         }
         k
+    }
+
+    #[test]
+    fn a_batched_models_k_is_a_whole_number_of_batches_above_the_configured_one() {
+        // 100 + 10 K + 50 = 1000 us at K = 85: eight batches of 10
+        let mut b = batched_budget(1.0, 20, 200, 10);
+        assert_eq!(settle(&mut b, 100.0, 10.0, 50.0), 80);
+        // the configured K stands when the budget fits no more (23: two batches and a part)
+        let mut b = batched_budget(1.0, 23, 200, 10);
+        assert_eq!(settle(&mut b, 100.0, 100.0, 50.0), 23);
     }
 
     #[test]
