@@ -12,8 +12,8 @@
 //! not an array. An ordinary thread keeps up to [`ORDINARY_BLOCKS`] blocks of each class up to
 //! [`ORDINARY_MAX_CLASS`] bytes; a real-time thread keeps up to [`REALTIME_BUDGET`] bytes of
 //! blocks of any class, and gives them back to the global allocator when it exits (the cache
-//! itself has no destructor, so the allocator may use it at any time, during other threads'
-//! local destructors too; an ordinary thread's few blocks stay with it).
+//! itself has no destructor, so the allocator may use it at any time, during the thread's
+//! other local destructors too; an ordinary thread's few blocks stay with it).
 
 use std::alloc::{GlobalAlloc, Layout};
 use std::cell::UnsafeCell;
