@@ -3,13 +3,11 @@
 //! rollouts running on the thread pool. (The rapier model does allocate, inside rapier's own
 //! step, but never reaches the system allocator after warm-up: `no_alloc_rapier.rs`.)
 
-use pathwise_controller::kinematic::KinematicManipulator;
-use pathwise_controller::manipulation::{in_contact_configuration, ManipulationCost, Phase};
 use pathwise_controller::mppi::Mppi;
-use pathwise_controller::process::ManipulationProblem;
 use pathwise_shared::config::PathwiseConfig;
 
 mod common;
+mod in_contact;
 
 #[global_allocator]
 static A: common::Counting = common::Counting;
@@ -18,19 +16,7 @@ static A: common::Counting = common::Counting;
 #[test]
 fn a_manipulation_iteration_allocates_nothing_after_warm_up() {
     let cfg = PathwiseConfig::default();
-    let desc = cfg.robot_description().unwrap();
-    let robot = KinematicManipulator::new(&desc, &cfg.robot).unwrap();
-    let model = ManipulationProblem::reduced_model(&cfg, &desc, robot.clone()).unwrap();
-    let chain = cfg.robot_chain(&desc).unwrap();
-    let q = in_contact_configuration(&chain, &cfg.robot.start_q, &model.object, 0.4).unwrap();
-    let x0 = model.state(robot.state([q[0], q[1], q[2]], &q[3..]), 0.4, 0.0);
-    let mut cost = ManipulationCost::new(
-        &cfg.manipulation,
-        model.object.clone(),
-        &robot,
-        &cfg.robot.start_q[3..],
-    );
-    cost.phase = Phase::Manipulate;
+    let (model, x0, cost) = in_contact::door_in_contact(&cfg);
     let mut params = cfg.planner.clone();
     params.pin_threads = false;
     let proto = model.clone();

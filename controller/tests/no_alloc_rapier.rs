@@ -6,16 +6,13 @@
 //! without a lock. Counted here behind the allocator every pathwise binary runs on, over the
 //! solver's own pool, for batches of 1, 3 (a partial last batch) and 16 (the most).
 
-use pathwise_controller::kinematic::KinematicManipulator;
-use pathwise_controller::manipulation::{
-    in_contact_configuration, ManipulationCost, Phase, RapierManipulation,
-};
+use pathwise_controller::manipulation::RapierManipulation;
 use pathwise_controller::mppi::Mppi;
-use pathwise_controller::process::ManipulationProblem;
 use pathwise_shared::config::{PathwiseConfig, MAX_RAPIER_BATCH};
 use pathwise_shared::rt_alloc::{thread_cached_bytes, RtAllocator};
 
 mod common;
+mod in_contact;
 
 #[global_allocator]
 static A: RtAllocator<common::Counting> = RtAllocator::new(common::Counting);
@@ -25,19 +22,7 @@ static A: RtAllocator<common::Counting> = RtAllocator::new(common::Counting);
 fn system_allocations(batch: usize) -> (u64, Vec<usize>) {
     let mut cfg = PathwiseConfig::default();
     cfg.manipulation.rapier_batch = batch;
-    let desc = cfg.robot_description().unwrap();
-    let robot = KinematicManipulator::new(&desc, &cfg.robot).unwrap();
-    let model = ManipulationProblem::reduced_model(&cfg, &desc, robot.clone()).unwrap();
-    let chain = cfg.robot_chain(&desc).unwrap();
-    let q = in_contact_configuration(&chain, &cfg.robot.start_q, &model.object, 0.4).unwrap();
-    let x0 = model.state(robot.state([q[0], q[1], q[2]], &q[3..]), 0.4, 0.0);
-    let mut cost = ManipulationCost::new(
-        &cfg.manipulation,
-        model.object.clone(),
-        &robot,
-        &cfg.robot.start_q[3..],
-    );
-    cost.phase = Phase::Manipulate;
+    let (model, x0, cost) = in_contact::door_in_contact(&cfg);
     let rapier = RapierManipulation::new(&model, &cfg).unwrap();
     let mut params = cfg.planner.clone();
     params.pin_threads = false;

@@ -433,11 +433,10 @@ fn rollouts(a: &RolloutBenchArgs) -> Result<i32, String> {
         } else {
             let mut cfg = p.cfg.clone();
             if let Some(b) = a.rapier_batch {
-                let most = pathwise_shared::config::MAX_RAPIER_BATCH;
-                if !(1..=most).contains(&b) {
-                    return Err(format!("--rapier-batch {b}: allowed 1 to {most}"));
-                }
                 cfg.manipulation.rapier_batch = b;
+                // the configuration's own range (`manipulation.rapier_batch`)
+                cfg.validate("--rapier-batch".as_ref())
+                    .map_err(|e| err(&e))?;
             }
             if let Some(name) = a.hand_shape.as_deref() {
                 use pathwise_shared::config::HandShapeKind;

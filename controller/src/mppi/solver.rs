@@ -166,7 +166,7 @@ impl<D: Dynamics> Mppi<D> {
             .num_threads(params.threads)
             .thread_name(|i| format!("mppi-{i}"))
             .start_handler(move |i| {
-                // rapier's step allocates and frees blocks up to 4 KiB: kept on the thread
+                // rapier's step allocates and frees blocks up to 128 KiB: kept on the thread
                 pathwise_shared::rt_alloc::mark_realtime_thread();
                 if pin && !cores.is_empty() {
                     let _ = core_affinity::set_for_current(cores[i % cores.len()]);

@@ -142,13 +142,17 @@ fn size(a: &ExperimentsArgs, out: &Path) -> Result<Size, String> {
         }
     }
     if let Some(b) = a.rapier_batch {
-        let most = pathwise_shared::config::MAX_RAPIER_BATCH;
-        if a.model != ManipulationModelKind::Rapier || !(1..=most).contains(&b) {
+        if a.model != ManipulationModelKind::Rapier {
             return Err(format!(
-                "--rapier-batch = {b} with --model {}: allowed: 1 ..= {most} with --model rapier",
+                "--rapier-batch = {b} with --model {}: allowed with --model rapier only",
                 a.model.as_str()
             ));
         }
+        // the configuration's own range (`manipulation.rapier_batch`)
+        let mut c = super::runner::door_config();
+        c.manipulation.rapier_batch = b;
+        c.validate("--rapier-batch".as_ref())
+            .map_err(|e| e.to_string())?;
     }
     if let Some(n) = a.seeds {
         if !(1..=100).contains(&n) {
