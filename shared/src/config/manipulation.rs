@@ -90,7 +90,8 @@ pub struct ManipulationConfig {
     /// Rollouts the rapier rollout model steps together in one world: a copy of the object
     /// and the hand per rollout, the copies far apart along the object's axis, one rapier
     /// step for all, so the step's fixed work is shared by the batch. 1 (each rollout its
-    /// own world) to [`MAX_RAPIER_BATCH`]. Default 1.
+    /// own world) to [`MAX_RAPIER_BATCH`]. Default 10: the default 20 rollouts on 2 threads
+    /// are one batch a thread (docs/manipulation.md gives the measurements).
     pub rapier_batch: usize,
     /// The link whose collision shapes are the hand that pushes, pulls and hooks (the
     /// planner's contact model, and the low-friction colliders of the simulated world).
@@ -236,7 +237,7 @@ impl Default for ManipulationConfig {
         Self {
             model: ManipulationModelKind::Reduced,
             hand_shape: HandShapeKind::Boxes,
-            rapier_batch: 1,
+            rapier_batch: 10,
             hand_link: String::new(),
             wrist_links: Vec::new(),
             reach_w_lin: 100.0,
@@ -370,6 +371,6 @@ mod tests {
         }
         let cfg = parse("[manipulation]\nrapier_batch = 16\n").unwrap();
         assert_eq!(cfg.manipulation.rapier_batch, 16);
-        assert_eq!(PathwiseConfig::default().manipulation.rapier_batch, 1);
+        assert_eq!(PathwiseConfig::default().manipulation.rapier_batch, 10);
     }
 }
