@@ -42,6 +42,18 @@ pub struct Size {
     pub rapier_batch: Option<usize>,
 }
 
+impl Size {
+    /// The time axis of a figure over the runs' time: simulated seconds on the simulated
+    /// clock, seconds of the machine's clock on the realtime clock (both from the run's first
+    /// state, [`crate::plots::RunSeries`]).
+    pub fn time_axis(&self) -> &'static str {
+        match self.clock {
+            pathwise_shared::clock::ClockMode::Sim => "t (s, simulated)",
+            pathwise_shared::clock::ClockMode::Realtime => "t (s, realtime clock)",
+        }
+    }
+}
+
 /// One run an experiment needs: its variant (what the summary groups by) and seed.
 #[derive(Debug, Clone)]
 pub struct PlannedRun {

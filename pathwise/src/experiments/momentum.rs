@@ -118,7 +118,7 @@ impl Experiment for Momentum {
             panels.push(
                 Panel::lines(
                     &format!("{task}: nominal cost, mean +- std over seeds (0.25 s windows)"),
-                    "t (s, simulated)",
+                    size.time_axis(),
                     "cost",
                     series,
                 )

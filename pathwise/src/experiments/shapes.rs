@@ -97,7 +97,7 @@ impl Experiment for Shapes {
                 num(mean_std(&contact).0),
                 json!(rates.len()),
             ]);
-            // Fig. 8: the rate over the run, in 0.25 s windows of simulated time
+            // Fig. 8: the rate over the run, in 0.25 s windows of the run's clock
             let windows: Vec<Vec<(f64, f64)>> = res
                 .iter()
                 .map(|r| window_means(&r.series.iteration_hz(), 0.25))
@@ -115,8 +115,8 @@ impl Experiment for Shapes {
             &figure,
             self.title(),
             &[Panel::lines(
-                "Planner rate (wall clock, 0.25 s windows of simulated time, mean +- std over seeds)",
-                "t (s, simulated)",
+                "Planner rate (wall clock, 0.25 s windows of the run's clock, mean +- std over seeds)",
+                size.time_axis(),
                 "Hz",
                 series,
             )],
@@ -127,9 +127,11 @@ impl Experiment for Shapes {
             caption: format!(
                 "`sim door --object {OBJECT}` with the rapier rollout model \
                  (`manipulation.model = \"rapier\"`) and each `manipulation.hand_shape`, {} \
-                 seed(s), at most {} s simulated. Rate in contact: iterations of the \
+                 seed(s), at most {} s on the {} clock. Rate in contact: iterations of the \
                  manipulate phase.",
-                size.shapes_seeds, size.shapes_seconds
+                size.shapes_seeds,
+                size.shapes_seconds,
+                size.clock.as_str()
             ),
         })
     }

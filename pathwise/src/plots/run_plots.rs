@@ -95,7 +95,7 @@ pub fn render_run(inputs: &RunPlotInputs<'_>) -> Result<Vec<PathBuf>, String> {
         let t_end = q.last().map(|p| p.0).unwrap_or(1.0);
         panels.push(Panel::lines(
             "Object configuration",
-            "t (s, clock)",
+            "t (s from the first state)",
             "q (rad or m)",
             vec![
                 Series::line("object", q),
@@ -108,7 +108,7 @@ pub fn render_run(inputs: &RunPlotInputs<'_>) -> Result<Vec<PathBuf>, String> {
     panels.push(
         Panel::lines(
             "Planner cost",
-            "t (s, clock)",
+            "t (s from the first state)",
             "cost",
             vec![
                 Series::line("nominal sequence", nominal),
@@ -121,7 +121,7 @@ pub fn render_run(inputs: &RunPlotInputs<'_>) -> Result<Vec<PathBuf>, String> {
     if phase.iter().any(|p| p.1 > 0.0) {
         panels.push(Panel::lines(
             "Task phase (1 approach, 2 insert, 3 manipulate)",
-            "t (s, clock)",
+            "t (s from the first state)",
             "phase",
             vec![Series::line("phase", phase)],
         ));
@@ -138,13 +138,13 @@ pub fn render_run(inputs: &RunPlotInputs<'_>) -> Result<Vec<PathBuf>, String> {
         &[
             Panel::lines(
                 "Wall-clock rate (1 / iteration time)",
-                "t (s, clock)",
+                "t (s from the first state)",
                 "Hz",
                 vec![Series::line("iteration rate", run.iteration_hz())],
             ),
             Panel::lines(
                 "Iterations per clock second (0.5 s windows)",
-                "t (s, clock)",
+                "t (s from the first state)",
                 "iterations / s",
                 vec![Series::line(
                     "iterations",
@@ -181,7 +181,7 @@ pub fn render_run(inputs: &RunPlotInputs<'_>) -> Result<Vec<PathBuf>, String> {
             "Velocity contributions (paper Fig. 10b)",
             &[Panel::lines(
                 "Base speed and end-effector speed with respect to the base",
-                "t (s, clock)",
+                "t (s from the first state)",
                 "m/s",
                 vec![
                     Series::line("base |v_xy|", col(1)),

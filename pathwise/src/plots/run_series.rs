@@ -1,5 +1,9 @@
 //! The time series of one run, read back from its MCAP recording (see `crate::recording`):
-//! what the per-run figures and the experiments plot.
+//! what the per-run figures and the experiments plot. Times are seconds from the run's first
+//! robot state, as the launcher counts a run's time (its timeline, `sim_seconds` and time to
+//! success): on the simulated clock that is simulated time from the world's start, on the
+//! realtime clock the messages carry the machine's monotonic clock, whose origin (the boot) is
+//! no time of the run's.
 
 use serde_json::Value;
 use std::path::Path;
@@ -7,7 +11,7 @@ use std::path::Path;
 /// One robot state sample.
 #[derive(Debug, Clone, Default)]
 pub struct StateSample {
-    /// Clock time (s).
+    /// Seconds from the run's first state.
     pub t: f64,
     /// Joint positions.
     pub q: Vec<f64>,
@@ -20,7 +24,7 @@ pub struct StateSample {
 /// One planner statistics message.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PlannerSample {
-    /// Clock time (s).
+    /// Seconds from the run's first state.
     pub t: f64,
     /// Iteration time (ms, wall).
     pub iteration_ms: f64,
@@ -56,7 +60,7 @@ impl RunSeries {
         let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let stream = mcap::MessageStream::new(&bytes)
             .map_err(|e| format!("{}: not a readable MCAP file: {e}", path.display()))?;
-        let mut out = Self::default();
+        let mut messages = Vec::new();
         for m in stream {
             let m = m.map_err(|e| format!("{}: not a readable MCAP file: {e}", path.display()))?;
             let topic = m.channel.topic.as_str();
@@ -66,8 +70,27 @@ impl RunSeries {
             let v: Value = serde_json::from_slice(&m.data).map_err(|e| {
                 format!("{}: a message on {topic} is not JSON: {e}", path.display())
             })?;
-            let t = v["stamp_ns"].as_i64().unwrap_or(0) as f64 * 1e-9;
-            if topic == "/robot_state" {
+            messages.push((topic == "/robot_state", v));
+        }
+        Ok(Self::from_messages(messages))
+    }
+
+    /// The series of a recording's `/robot_state` (`true`) and `/planner_stats` (`false`)
+    /// messages, in any order, timed from the earliest state's stamp.
+    pub fn from_messages(messages: impl IntoIterator<Item = (bool, Value)>) -> Self {
+        let stamp = |v: &Value| v["stamp_ns"].as_i64().unwrap_or(0);
+        let messages: Vec<(bool, Value)> = messages.into_iter().collect();
+        let origin = messages
+            .iter()
+            .filter(|(state, _)| *state)
+            .map(|(_, v)| stamp(v))
+            .min()
+            .or_else(|| messages.iter().map(|(_, v)| stamp(v)).min())
+            .unwrap_or(0);
+        let mut out = Self::default();
+        for (state, v) in messages {
+            let t = (stamp(&v) - origin) as f64 * 1e-9;
+            if state {
                 out.states.push(StateSample {
                     t,
                     q: numbers(&v, "q"),
@@ -87,7 +110,7 @@ impl RunSeries {
         }
         out.states.sort_by(|a, b| a.t.total_cmp(&b.t));
         out.planner.sort_by(|a, b| a.t.total_cmp(&b.t));
-        Ok(out)
+        out
     }
 
     /// The planner's rate over time: iterations per clock second in windows of `window_s`,
@@ -145,4 +168,40 @@ pub fn window_means(points: &[(f64, f64)], window_s: f64) -> Vec<(f64, f64)> {
         out.push((0.5 * (s + last), sum / n as f64));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn a_realtime_run_is_timed_from_its_first_state_not_from_the_boot() {
+        // the realtime clock stamps with the machine's monotonic clock: 22430.5 s since boot
+        let boot = 22_430_500_000_000_i64;
+        let state = |ns: i64, object_q: f64| {
+            (
+                true,
+                json!({"stamp_ns": boot + ns, "q": [0.0], "qdot": [0.0], "object_q": object_q}),
+            )
+        };
+        let plan = |ns: i64| {
+            (
+                false,
+                json!({"stamp_ns": boot + ns, "iteration_ms": 5.0, "iterations": 1}),
+            )
+        };
+        let run =
+            RunSeries::from_messages([plan(200_000_000), state(500_000_000, 0.2), state(0, 0.1)]);
+        let t: Vec<f64> = run.states.iter().map(|s| s.t).collect();
+        assert_eq!(t, [0.0, 0.5]);
+        assert_eq!(run.states[0].object_q, 0.1);
+        assert_eq!(run.iteration_hz(), [(0.2, 200.0)]);
+        // the simulated clock starts at 0: its times stay simulated time
+        let sim = RunSeries::from_messages([
+            (true, json!({"stamp_ns": 0})),
+            (false, json!({"stamp_ns": 1_500_000_000_i64})),
+        ]);
+        assert_eq!(sim.planner[0].t, 1.5);
+    }
 }
