@@ -294,9 +294,8 @@ fn write_outputs(
         std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
     };
     let mut readme = format!(
-        "# pathwise experiments\n\n`pathwise experiments` with {} seed(s) per variant on the {} \
-         clock; every run's folder (report, recording, figures, logs) is under `runs/`.\n",
-        size.seeds,
+        "# pathwise experiments\n\n`pathwise experiments` on the {} clock (each section says its \
+         seeds); every run's folder (report, recording, figures, logs) is under `runs/`.\n",
         size.clock.as_str()
     );
     for (name, title, output) in outputs {
