@@ -199,6 +199,53 @@ pub fn render(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> 
 }
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// Margin inside a legend's box (px; plotters' default).
+const LEGEND_MARGIN_PX: u32 = 10;
+/// Width of a legend's line samples (px; plotters' default).
+const LEGEND_AREA_PX: u32 = 30;
+/// Font of a legend's labels.
+const LEGEND_FONT: (&str, u32) = ("sans-serif", 14);
+
+/// Where the legend of `series` hides the least of their lines in `chart`
+/// ([`super::legend_place`]).
+fn legend_position(
+    chart: &ChartContext<
+        '_,
+        BitMapBackend<'_>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    series: &[Series],
+    log_y: bool,
+    log_x: bool,
+) -> SeriesLabelPosition {
+    let mut text = MultiLineText::<(i32, i32), &str>::new((0, 0), LEGEND_FONT.into_font());
+    for s in series {
+        text.push_line(s.label.as_str());
+    }
+    let Ok((w, h)) = text.estimate_dimension() else {
+        return SeriesLabelPosition::MiddleRight;
+    };
+    let margin = LEGEND_MARGIN_PX as i32;
+    let legend = (w + LEGEND_AREA_PX as i32 + 2 * margin, h + 2 * margin);
+    let area = chart.plotting_area();
+    let (ax, ay) = area.get_base_pixel();
+    let (aw, ah) = area.dim_in_pixel();
+    let lines: Vec<Vec<(f64, f64)>> = series
+        .iter()
+        .map(|s| {
+            s.points
+                .iter()
+                .filter_map(|p| Some((y_of(log_x, p.0)?, y_of(log_y, p.1)?)))
+                .map(|p| {
+                    let (x, y) = chart.backend_coord(&p);
+                    ((x - ax) as f64, (y - ay) as f64)
+                })
+                .collect()
+        })
+        .collect();
+    super::legend_place::least_hiding(&lines, legend, (aw as i32, ah as i32))
+}
 type DrawResult =
     Result<(), DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>>;
 
@@ -310,11 +357,15 @@ fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
                     });
             }
             if series.iter().any(|s| !s.label.is_empty()) {
+                let position = legend_position(&chart, series, log_y, log_x);
                 chart
                     .configure_series_labels()
+                    .position(position)
+                    .margin(LEGEND_MARGIN_PX)
+                    .legend_area_size(LEGEND_AREA_PX)
                     .background_style(WHITE.mix(0.85))
                     .border_style(BLACK)
-                    .label_font(("sans-serif", 14))
+                    .label_font(LEGEND_FONT)
                     .draw()?;
             }
         }

@@ -2,6 +2,7 @@
 //! experiments draw with.
 
 mod chart;
+mod legend_place;
 mod run_animation;
 mod run_dir;
 mod run_plots;
