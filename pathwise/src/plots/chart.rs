@@ -207,8 +207,8 @@ const LEGEND_AREA_PX: u32 = 30;
 /// Font of a legend's labels.
 const LEGEND_FONT: (&str, u32) = ("sans-serif", 14);
 
-/// Where the legend of `series` hides the least of their lines in `chart`
-/// ([`super::legend_place`]).
+/// Where the legend of `series` hides the least of their drawn `lines` (in `chart`'s
+/// coordinates, as drawn) ([`super::legend_place`]).
 fn legend_position(
     chart: &ChartContext<
         '_,
@@ -216,8 +216,7 @@ fn legend_position(
         Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
     >,
     series: &[Series],
-    log_y: bool,
-    log_x: bool,
+    lines: &[Vec<(f64, f64)>],
 ) -> SeriesLabelPosition {
     let mut text = MultiLineText::<(i32, i32), &str>::new((0, 0), LEGEND_FONT.into_font());
     for s in series {
@@ -231,20 +230,18 @@ fn legend_position(
     let area = chart.plotting_area();
     let (ax, ay) = area.get_base_pixel();
     let (aw, ah) = area.dim_in_pixel();
-    let lines: Vec<Vec<(f64, f64)>> = series
+    let in_pixels: Vec<Vec<(f64, f64)>> = lines
         .iter()
-        .map(|s| {
-            s.points
-                .iter()
-                .filter_map(|p| Some((y_of(log_x, p.0)?, y_of(log_y, p.1)?)))
+        .map(|line| {
+            line.iter()
                 .map(|p| {
-                    let (x, y) = chart.backend_coord(&p);
+                    let (x, y) = chart.backend_coord(p);
                     ((x - ax) as f64, (y - ay) as f64)
                 })
                 .collect()
         })
         .collect();
-    super::legend_place::least_hiding(&lines, legend, (aw as i32, ah as i32))
+    super::legend_place::least_hiding(&in_pixels, legend, (aw as i32, ah as i32))
 }
 type DrawResult =
     Result<(), DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>>;
@@ -326,7 +323,16 @@ fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
     mesh.draw()?;
     match &panel.content {
         PanelContent::Lines(series) => {
-            for (i, s) in series.iter().enumerate() {
+            let lines: Vec<Vec<(f64, f64)>> = series
+                .iter()
+                .map(|s| {
+                    s.points
+                        .iter()
+                        .filter_map(|p| Some((x_of(p.0)?, y_of(log_y, p.1)?)))
+                        .collect()
+                })
+                .collect();
+            for (i, (s, pts)) in series.iter().zip(&lines).enumerate() {
                 let c = colour(i);
                 if !s.band.is_empty() {
                     let upper = s
@@ -341,23 +347,18 @@ fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
                     let poly: Vec<(f64, f64)> = upper.chain(lower).collect();
                     chart.draw_series(std::iter::once(Polygon::new(poly, c.mix(0.2).filled())))?;
                 }
-                let pts: Vec<(f64, f64)> = s
-                    .points
-                    .iter()
-                    .filter_map(|p| Some((x_of(p.0)?, y_of(log_y, p.1)?)))
-                    .collect();
                 if s.markers {
                     chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))?;
                 }
                 chart
-                    .draw_series(LineSeries::new(pts, c.stroke_width(2)))?
+                    .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?
                     .label(s.label.clone())
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
                     });
             }
             if series.iter().any(|s| !s.label.is_empty()) {
-                let position = legend_position(&chart, series, log_y, log_x);
+                let position = legend_position(&chart, series, &lines);
                 chart
                     .configure_series_labels()
                     .position(position)
